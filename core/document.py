@@ -334,14 +334,18 @@ class SetNote(Command):
     step: int
     velocity: int = 100
     offset: int = 0
+    hand: str | None = None  # "R" / "L" set by the user; None: the planner chooses
+    grace: str | None = None  # "flam" / "drag"
+    hihat: str | None = None  # "open" / "half" / "closed"
     label = "set note"
 
     def run(self, doc):
         v = check_note(doc.kit, doc.song, self.block, self.hid, self.step, self.offset,
-                       self.velocity)
+                       self.velocity, self.hand, self.grace, self.hihat)
         if not v:
             raise EditRefused(v.reason)
-        doc.song.blocks[self.block].notes[(self.hid, self.step)] = Note(self.velocity, self.offset)
+        doc.song.blocks[self.block].notes[(self.hid, self.step)] = Note(
+            self.velocity, self.offset, self.hand, self.grace, self.hihat)
         return f"{self.hid} step {self.step + 1}: velocity {self.velocity}"
 
 

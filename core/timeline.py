@@ -7,10 +7,17 @@ Time is counted in ticks (a third of a 1/32 step, SPEC §4) and converted to sec
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 from core.kit.model import Kit
-from core.song.model import STEPS_PER_QUARTER, TICKS_PER_STEP, Song
+from core.song.model import (
+    GRACE_LEADS,
+    GRACE_VELOCITY,
+    STEPS_PER_QUARTER,
+    TICKS_PER_STEP,
+    Note,
+    Song,
+)
 
 TICKS_PER_QUARTER = STEPS_PER_QUARTER * TICKS_PER_STEP  # 24
 
@@ -27,6 +34,9 @@ class Stroke:
     block: int  # index of the block the note is in
     step: int  # 1/32 step inside that block
     offset: int  # -1, 0, +1 third
+    set_hand: str | None = None  # "RH" / "LH" when the user set the note's hand
+    grace: int = 0  # 0: a note of the grid; 1, 2: its grace notes, counted back from it
+    hihat: str | None = None  # "open" / "half" / "closed" when the note says so
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -48,7 +58,8 @@ def block_order(song: Song, block: int | None = None, loops: int = 1) -> list[in
 def strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None = None,
             loops: int = 1) -> list[Stroke]:
     """Every stroke, in time order (ties by hitpoint id). ``tempo`` overrides the song's
-    (slow-down for practice); ``block``/``loops`` play one block repeatedly."""
+    (slow-down for practice); ``block``/``loops`` play one block repeatedly. A flam or drag
+    adds its grace strokes a fixed time before the main note (same tick, earlier ``time``)."""
     tempo = float(tempo or song.tempo)
     ts = tick_seconds(tempo)
     refs = {r.id: r for r in kit.hitpoints()}
@@ -61,11 +72,29 @@ def strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None 
             if ref is None:  # rows are synced with the kit; a stale note makes no sound
                 continue
             tick = (start + step) * TICKS_PER_STEP + note.offset
-            out.append(Stroke(tick * ts, hid, ref.part.role, None, note.velocity,
-                              ref.hitpoint.kind, tick, bi, step, note.offset))
+            main = Stroke(tick * ts, hid, ref.part.role, None, note.velocity,
+                          ref.hitpoint.kind, tick, bi, step, note.offset,
+                          SET_HANDS.get(note.hand), 0, note.hihat)
+            out.append(main)
+            out.extend(_grace_strokes(main, note))
         start += b.length
-    out.sort(key=lambda s: (s.tick, s.hitpoint))
+    out.sort(key=lambda s: (s.time, s.hitpoint, -s.grace))
     return out
+
+
+SET_HANDS = {"R": "RH", "L": "LH"}
+
+
+def _grace_strokes(main: Stroke, note: Note) -> list[Stroke]:
+    if not note.grace:
+        return []
+    leads = GRACE_LEADS[note.grace]
+    velocity = max(1, round(note.velocity * GRACE_VELOCITY))
+    # leads are listed earliest first; grace 1 is the one nearest the main note
+    # (a grace note before the very first note of a song is squeezed to time 0)
+    return [replace(main, time=max(0.0, main.time - lead), velocity=velocity, set_hand=None,
+                    grace=len(leads) - i)
+            for i, lead in enumerate(leads)]
 
 
 def length_seconds(song: Song, tempo: float | None = None, block: int | None = None,

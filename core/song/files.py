@@ -2,7 +2,7 @@
 
 The top of the file is meant to be edited by hand::
 
-    format_version = 1
+    format_version = 2
     title = "Rock beat"
     kit = "../kits/default.toml"
     meter = "4/4"
@@ -10,7 +10,10 @@ The top of the file is meant to be edited by hand::
 
 Each block lists its notes one row per line: ``"snare/head" = ["8:110", "24:110"]``; a note
 is ``STEP:VELOCITY`` with the 1/32 step counted from 0 and an optional ``+`` or ``-`` after
-the step for a third-of-a-step offset (``"10+:80"``).
+the step for a third-of-a-step offset (``"10+:80"``). Version 2 adds tags after the
+velocity, each behind a colon: the hand the user set (``R``, ``L``), a grace note (``flam``,
+``drag``) and a hi-hat state (``open``, ``half``, ``closed``): ``"8:110:L:flam"``. Version 1
+files (no tags) still load.
 """
 from __future__ import annotations
 
@@ -24,6 +27,9 @@ from core.errors import DrumtutorError, FileProblems, Problems, SongError
 from core.kit.files import KitFileError, load_kit_report, save_kit
 from core.kit.model import Kit
 from core.song.model import (
+    GRACES,
+    HANDS,
+    HIHAT_STATES,
     SUPPORTED_METERS,
     TEMPO_RANGE,
     Block,
@@ -32,11 +38,15 @@ from core.song.model import (
     RowSettings,
     Song,
 )
-from core.song.rules import song_violations
+from core.song.rules import hihat_stick_hitpoints, song_violations
 from core.tomlio import Reader, key_path, load_toml, value
 
-FORMAT_VERSION = 1
-NOTE_RE = re.compile(r"^(?P<step>\d{1,4})(?P<off>[+-]?):(?P<vel>\d{1,3})$")
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
+NOTE_RE = re.compile(r"^(?P<step>\d{1,4})(?P<off>[+-]?):(?P<vel>\d{1,3})"
+                     r"(?P<tags>(:[A-Za-z]{1,8}){0,3})$")
+TAG_FIELDS = {**{h: "hand" for h in HANDS}, **{g: "grace" for g in GRACES},
+              **{t: "hihat" for t in HIHAT_STATES}}
 
 
 class SongFileError(FileProblems, SongError):
@@ -107,8 +117,9 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
     r.keys(data, "", {"format_version", "title", "kit", "meter", "tempo"},
            {"blocks", "rows", "planner"})
     fv = r.get(data, "format_version", "", int)
-    if fv is not None and fv != FORMAT_VERSION:
-        r.error("format_version", f"unsupported version {fv} (this program reads {FORMAT_VERSION})")
+    if fv is not None and fv not in READABLE_VERSIONS:
+        known = " and ".join(map(str, READABLE_VERSIONS))
+        r.error("format_version", f"unsupported version {fv} (this program reads {known})")
     song = Song(title=r.get(data, "title", "", str, "untitled"),
                 kit_ref=r.get(data, "kit", "", str, ""))
     meter_text = r.get(data, "meter", "", str)
@@ -157,7 +168,7 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
         if not isinstance(b, dict):
             r.error(w, "must be a table")
             continue
-        song.blocks.append(_parse_block(b, w, song, hids, r))
+        song.blocks.append(_parse_block(b, w, song, hids, r, kit, fv or 1))
     if not song.blocks:
         song.blocks = [Block(length=song.meter.bar_steps)]
     if not problems:
@@ -167,11 +178,32 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
     return song
 
 
-def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader) -> Block:
+def _parse_tags(text: str, version: int, on_hihat_stick: bool) -> tuple[dict, str | None]:
+    """The tags of a note (``":L:flam"``) as Note fields, or an error message."""
+    tags = [t for t in text.split(":") if t]
+    if tags and version < 2:
+        return {}, "tags after the velocity need format_version = 2"
+    fields: dict[str, str] = {}
+    for t in tags:
+        field_name = TAG_FIELDS.get(t)
+        if field_name is None:
+            return {}, (f"unknown tag {t!r} (a note may carry {'/'.join(HANDS)}, "
+                        f"{'/'.join(GRACES)}, {'/'.join(HIHAT_STATES)})")
+        if field_name in fields:
+            return {}, f"two {field_name} tags ({fields[field_name]} and {t})"
+        if field_name == "hihat" and not on_hihat_stick:
+            return {}, f"{t!r} is a hi-hat state: only a stick note on a hi-hat takes it"
+        fields[field_name] = t
+    return fields, None
+
+
+def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader, kit: Kit,
+                 version: int) -> Block:
     r.keys(b, where, {"length"}, {"name", "notes"})
     bar = song.meter.bar_steps
     length = r.number(b, "length", where, 1, bar, bar, integer=True)
     block = Block(length=length, name=r.get(b, "name", where, str, ""))
+    hihat_sticks = hihat_stick_hitpoints(kit)
     notes = r.get(b, "notes", where, dict, {})
     for hid, cells in notes.items():
         nw = key_path(key_path(where, "notes"), hid)
@@ -179,17 +211,20 @@ def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader) -> 
             r.error(nw, f"the kit has no hitpoint {hid}")
             continue
         if not isinstance(cells, list):
-            r.error(nw, "must be a list of \"STEP:VELOCITY\" strings")
+            r.error(nw, "must be a list of \"STEP:VELOCITY[:TAG]\" strings")
             continue
         for j, cell in enumerate(cells):
             cw = key_path(nw, j)
             m = NOTE_RE.match(cell) if isinstance(cell, str) else None
             if m is None:
-                r.error(cw, f"{cell!r} is not a note like \"8:100\" or \"10+:80\"")
+                r.error(cw, f"{cell!r} is not a note like \"8:100\", \"10+:80\" or \"8:110:L:flam\"")
                 continue
             step, vel = int(m["step"]), int(m["vel"])
             off = {"+": 1, "-": -1}.get(m["off"], 0)
-            if step >= length:
+            tags, tag_error = _parse_tags(m["tags"], version, hid in hihat_sticks)
+            if tag_error:
+                r.error(cw, f"{cell!r}: {tag_error}")
+            elif step >= length:
                 r.error(cw, f"step {step} is outside the block (0..{length - 1})")
             elif not 1 <= vel <= 128:
                 r.error(cw, f"velocity {vel} is out of range 1..128")
@@ -200,7 +235,7 @@ def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader) -> 
             elif (hid, step) in block.notes:
                 r.error(cw, f"a second note on step {step} of the same row")
             else:
-                block.notes[(hid, step)] = Note(vel, off)
+                block.notes[(hid, step)] = Note(vel, off, **tags)
     return block
 
 
@@ -209,7 +244,7 @@ def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader) -> 
 
 def format_note(step: int, note: Note) -> str:
     mark = {1: "+", -1: "-"}.get(note.offset, "")
-    return f"{step}{mark}:{note.velocity}"
+    return f"{step}{mark}:{note.velocity}" + "".join(":" + t for t in note.tags)
 
 
 def song_to_toml(song: Song, kit: Kit | None = None) -> str:

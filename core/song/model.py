@@ -13,9 +13,24 @@ TICKS_PER_STEP = 3
 TEMPO_RANGE = (1.0, 200.0)
 VELOCITY_RANGE = (1, 128)
 OFFSETS = (-1, 0, 1)
-# Meters the product supports now; the model stores numerator/denominator so more can follow.
-SUPPORTED_METERS = ((4, 4), (3, 4))
-OFFSET_METERS = ((4, 4),)  # triplet offsets exist in 4/4 only (SPEC §3)
+# The meters drummers play every day. A bar of n/d is n * 32 / d steps of 1/32.
+SUPPORTED_METERS = ((2, 4), (3, 4), (4, 4), (5, 4), (7, 4), (6, 8), (7, 8), (9, 8), (12, 8))
+# Triplet offsets (thirds of a 1/32 step) exist where the quarter-note beat divides in two.
+# SPEC §3 keeps the thesis's rule as the minimum: 4/4 yes, 3/4 no; compound and odd eighth
+# meters are already grouped in threes, so they have none either.
+OFFSET_METERS = ((2, 4), (4, 4), (5, 4), (7, 4))
+# Beat groups of the /8 meters, in eighth notes: compound meters in dotted quarters, 7/8 as
+# the common 2+2+3.
+EIGHTH_GROUPS = {6: (3, 3), 7: (2, 2, 3), 9: (3, 3, 3), 12: (3, 3, 3, 3)}
+STEPS_PER_EIGHTH = STEPS_PER_QUARTER // 2
+
+HANDS = ("R", "L")
+GRACES = ("flam", "drag")
+HIHAT_STATES = ("open", "half", "closed")
+# Grace notes sound a fixed time before their main note, whatever the tempo (a flam is
+# 5-45 ms wide in real playing); a drag is a soft double by the other hand.
+GRACE_LEADS = {"flam": (0.030,), "drag": (0.055, 0.030)}
+GRACE_VELOCITY = 0.45  # a grace note's velocity, as a fraction of its main note's
 
 
 @dataclass(frozen=True)
@@ -32,6 +47,36 @@ class Meter:
     def allows_offsets(self) -> bool:
         return (self.numerator, self.denominator) in OFFSET_METERS
 
+    @property
+    def is_compound(self) -> bool:
+        """6/8, 9/8, 12/8: beats of a dotted quarter, each dividing in three."""
+        return self.denominator == 8 and self.numerator % 3 == 0
+
+    @property
+    def beats(self) -> tuple[int, ...]:
+        """The step where each beat of one bar starts: quarters in x/4, dotted quarters in
+        the compound meters, 2+2+3 eighths in 7/8."""
+        if self.denominator == 8 and self.numerator in EIGHTH_GROUPS:
+            out, at = [], 0
+            for g in EIGHTH_GROUPS[self.numerator]:
+                out.append(at)
+                at += g * STEPS_PER_EIGHTH
+            return tuple(out)
+        beat = 32 // self.denominator
+        return tuple(range(0, self.bar_steps, beat))
+
+    def beat_of(self, step: int) -> int:
+        """Index of the beat (inside its bar) that ``step`` falls in."""
+        pos = step % self.bar_steps
+        return max(i for i, b in enumerate(self.beats) if b <= pos)
+
+    def accent(self, step: int) -> int:
+        """2 on the bar's first step, 1 on another beat, 0 between beats."""
+        pos = step % self.bar_steps
+        if pos == 0:
+            return 2
+        return 1 if pos in self.beats else 0
+
     def __str__(self) -> str:
         return f"{self.numerator}/{self.denominator}"
 
@@ -45,6 +90,13 @@ class Meter:
 class Note:
     velocity: int = 100
     offset: int = 0  # thirds of a 1/32 step: -1, 0, +1
+    hand: str | None = None  # "R" / "L" set by the user (kept by every planner); None = auto
+    grace: str | None = None  # "flam" / "drag": grace note(s) just before, by the other hand
+    hihat: str | None = None  # "open" / "half" / "closed" on a hi-hat stick hitpoint
+
+    @property
+    def tags(self) -> tuple[str, ...]:
+        return tuple(t for t in (self.hand, self.grace, self.hihat) if t)
 
 
 @dataclass

@@ -49,7 +49,7 @@ def test_song_round_trip_and_portable(tmp_path, rock_song):
     s2, _ = load_song(out)
     assert s2.blocks == song.blocks and s2.tempo == song.tempo and s2.meter == song.meter
     text = out.read_text().splitlines()
-    assert text[:5] == ["format_version = 1", 'title = "Rock beat"',
+    assert text[:5] == ["format_version = 2", 'title = "Rock beat"',
                         f'kit = "{os.path.relpath(KIT, tmp_path)}"', 'meter = "4/4"',
                         "tempo = 100"]
     port = tmp_path / "away" / "rock.toml"
@@ -169,7 +169,7 @@ BROKEN_SONGS = [
      "same drum"),
     ("bad note syntax", lambda s: s.replace('"8:100"', '"eight"'),
      'blocks[0].notes."snare/head"[0]', "is not a note"),
-    ("unsupported meter", lambda s: s.replace('"4/4"', '"7/8"'), "meter", "not supported"),
+    ("unsupported meter", lambda s: s.replace('"4/4"', '"11/8"'), "meter", "not supported"),
 ]
 
 
