@@ -72,25 +72,3 @@ def length_seconds(song: Song, tempo: float | None = None, block: int | None = N
                    loops: int = 1) -> float:
     steps = sum(song.blocks[i].length for i in block_order(song, block, loops))
     return steps * TICKS_PER_STEP * tick_seconds(float(tempo or song.tempo))
-
-
-def planned_strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None = None,
-                    loops: int = 1, planner: str | None = None,
-                    reach: dict[tuple[str, str], bool] | None = None) -> list[Stroke]:
-    """``strokes`` with each one's limb chosen by the hand planner (the song's own planner,
-    or ``planner`` when given, or the default)."""
-    from core.motion.planner import DEFAULT_PLANNER, plan
-
-    tempo = float(tempo or song.tempo)
-    bar = song.meter.bar_steps * TICKS_PER_STEP * tick_seconds(tempo)
-    return plan(kit, strokes(kit, song, tempo, block, loops),
-                planner or song.planner or DEFAULT_PLANNER, bar_seconds=bar, reach=reach)
-
-
-def build(kit: Kit, song: Song, tempo: float | None = None, planner: str | None = None,
-          block: int | None = None, loops: int = 1):
-    """The full timeline: strokes with limbs plus the pose at any time
-    (``core.motion.performance.Performance``: ``angles_at(t)``, ``scene_pose(t)``)."""
-    from core.motion.performance import Performance
-
-    return Performance.build(kit, song, tempo, planner, block, loops)

@@ -17,9 +17,9 @@ sys.path.insert(0, str(ROOT))
 from core.document import Document, SetNote, SetTempo
 from core.hanim.drummer import load_default_drummer
 from core.kit.files import load_kit
+from core.motion.performance import Performance
 from core.render.view import KitView
 from core.song.model import Block, Song
-from core.timeline import build
 
 TILE = (420, 300)
 COLS = 4
@@ -34,7 +34,7 @@ def main() -> int:
     doc.apply(SetTempo(100))
     for i, hid in enumerate(hids):
         doc.apply(SetNote(i, hid, 0, 110))
-    perf = build(doc.kit, doc.song)
+    perf = Performance.build(doc.kit, doc.song)
     view = KitView(*TILE, samples=4)
     view.set_kit(doc.kit)
     view.set_drummer(load_default_drummer())

@@ -24,7 +24,7 @@ from core.document import Command, Document
 from core.errors import DrumtutorError
 from core.kit.files import kit_to_toml
 from core.kit.model import ROOT_ID
-from core.render.pose import ScenePose
+from core.motion.pose import ScenePose
 from core.song.files import save_song
 from tui.derive import Deriver, Job
 from tui.keys import SONG_KEYS

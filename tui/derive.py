@@ -79,7 +79,7 @@ class Deriver:
                 self._cond.wait(self.debounce_s - quiet)
 
     def _run(self) -> None:
-        from core.timeline import planned_strokes
+        from core.motion.plan import planned_strokes
 
         while (job := self._next()) is not None:
             try:

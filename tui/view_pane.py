@@ -10,7 +10,7 @@ from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
 
-from core.render.pose import PoseSource
+from core.motion.pose import PoseSource
 from tui.halfblock import HalfBlockEncoder, text_strips
 
 

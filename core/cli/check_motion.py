@@ -19,15 +19,15 @@ def run(args) -> int:
     from core.errors import SongError
     from core.kit.files import load_kit
     from core.motion.check import check_performance, to_json
+    from core.motion.performance import Performance
     from core.song.files import load_song
-    from core.timeline import build
 
     kit = load_kit(args.kit) if args.kit else None
     song, kit = load_song(args.song, kit)
     tempo = args.tempo or song.tempo
     if not 1 <= tempo <= 200:
         raise SongError("tempo must be 1..200 BPM", args.song, "--tempo")
-    perf = build(kit, song, tempo, args.planner)
+    perf = Performance.build(kit, song, tempo, args.planner)
     checks, summary = check_performance(perf)
     if args.json:
         print(json.dumps(to_json(checks, summary), indent=1))

@@ -18,8 +18,9 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from core.errors import SongError
+    from core.motion.plan import planned_strokes
     from core.song.files import load_song
-    from core.timeline import length_seconds, planned_strokes
+    from core.timeline import length_seconds
 
     song, kit = load_song(args.song)
     tempo = args.tempo or song.tempo

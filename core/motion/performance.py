@@ -13,11 +13,12 @@ from core.motion import clearance, drums
 from core.motion.arms import ArmPlanner, ArmTrack, build_arm_track
 from core.motion.head import HEAD_CLOCK, head_angles
 from core.motion.legs import build_foot_track
+from core.motion.pedals import pedal_transforms
+from core.motion.plan import planned_strokes
+from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
-from core.render.pedals import pedal_transforms
-from core.render.pose import HIHAT_TOP, ScenePose
 from core.song.model import Song
-from core.timeline import Stroke, length_seconds, planned_strokes
+from core.timeline import Stroke, length_seconds
 
 PEDAL_LAG = 0.015  # s: the pedal board follows the foot this late
 HIHAT_GAP = 0.015  # m: the top cymbal's lift off the bottom one, fully open
@@ -151,7 +152,7 @@ class Performance:
         return out
 
     def scene_pose(self, t: float):
-        """What the renderer draws at time ``t`` (core.render.pose.ScenePose)."""
+        """What the renderer draws at time ``t`` (core.motion.pose.ScenePose)."""
         a = self.angles_at(t)
         rots = {name: euler_matrix(a[j]) for j, name in enumerate(self.rig.skel.names)}
         return ScenePose(time=t, root=self.rig.root.matrix(), joint_rotations=rots,

@@ -31,9 +31,9 @@ import numpy as np
 
 from core.kit.catalog import STICK_KINDS
 from core.kit.model import Kit
+from core.song.model import PLANNERS
 from core.timeline import Stroke
 
-PLANNERS = ("natural", "thesis")
 DEFAULT_PLANNER = "natural"
 HANDS = ("RH", "LH")
 INF = float("inf")

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from core.motion.pose import ScenePose
 from core.render.materials import Material
 from core.render.meshes import Mesh
-from core.render.pose import ScenePose
 from core.render.scene import Batch
 
 

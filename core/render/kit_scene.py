@@ -9,17 +9,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.render import materials as mat
-from core.render import meshes as M
-from core.render.meshes import Mesh
-from core.render.pedals import (
+from core.motion.pedals import (
     PEDAL_BEATER,
     PEDAL_BOARD,
     PedalShape,
     pedal_shape,
     pedal_transforms,
 )
-from core.render.pose import HIHAT_TOP
+from core.motion.pose import HIHAT_TOP
+from core.render import materials as mat
+from core.render import meshes as M
+from core.render.meshes import Mesh
 from core.render.scene import Batch
 
 THRONE_ID = "_throne"
@@ -117,7 +117,7 @@ def _kick(geo: KitGeometry, obj: str, part) -> None:
 def _foot_pedal(geo: KitGeometry, obj: str, shape: PedalShape, x: float = 0.0) -> None:
     """A footboard from polygons: heel plate on the floor, board rising to the toe, a
     frame post on each side, and a beater when the pedal drives one. The board and the
-    beater are objects of their own, so a pose can press them (core.render.pedals)."""
+    beater are objects of their own, so a pose can press them (core.motion.pedals)."""
     heel_z, toe_z, beater_to = shape.heel_z, shape.toe_z, shape.beater_to
     heel = M.prism([(x - 0.045, heel_z), (x + 0.045, heel_z), (x + 0.045, heel_z + 0.09),
                     (x - 0.045, heel_z + 0.09)], 0.0, 0.012)

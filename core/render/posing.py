@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from core.render.pose import PoseSource, ScenePose, static_pose
+from core.motion.pose import PoseSource, ScenePose, static_pose
 from core.render.rest_pose import seated_rest_pose
 
 

@@ -13,9 +13,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from core.motion.pose import ScenePose
 from core.render.drummer_scene import DrummerScene
 from core.render.meshes import rot_x, rot_y, rot_z, translate
-from core.render.pose import ScenePose
 
 SEAT_TO_HIP = 0.10      # the hip joints sit this far above the seat's top
 STICK_HOVER = 0.05      # tips this far above the head at rest

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from core.errors import DrumtutorError
+from core.motion.pose import PoseSource
 from core.render.camera import Camera
-from core.render.pose import PoseSource
 from core.render.view import KitView
 
 Progress = Callable[[int, int], None]

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from core.motion.pose import ScenePose
 from core.render import materials as mat
 from core.render.camera import Camera, preset
 from core.render.drummer_scene import DrummerScene
@@ -23,7 +24,6 @@ from core.render.kit_scene import (
     scene_bounds,
 )
 from core.render.meshes import translate
-from core.render.pose import ScenePose
 from core.render.scene import Renderer
 
 

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core.motion.pose import ScenePose
 from core.render.camera import Camera
 from core.render.context import RenderUnavailable
-from core.render.pose import ScenePose
 from core.render.schematic import schematic
 
 

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from core.render.pose import PoseSource
+from core.motion.pose import PoseSource
 
 RenderFn = Callable[[float], Any]
 

@@ -24,6 +24,7 @@ from core.errors import DrumtutorError, FileProblems, Problems, SongError
 from core.kit.files import KitFileError, load_kit_report, save_kit
 from core.kit.model import Kit
 from core.song.model import (
+    PLANNERS,
     SUPPORTED_METERS,
     TEMPO_RANGE,
     Block,
@@ -128,8 +129,6 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
         song.tempo = float(tempo)
     planner = r.get(data, "planner", "", str)
     if planner is not None:
-        from core.motion.planner import PLANNERS
-
         if planner not in PLANNERS:
             r.error("planner", f"unknown planner {planner!r} (choose from {', '.join(PLANNERS)})")
         else:

@@ -84,7 +84,7 @@ class Song:
     tempo: float = 100.0
     blocks: list[Block] = field(default_factory=lambda: [Block()])
     rows: dict[str, RowSettings] = field(default_factory=dict)
-    planner: str | None = None  # hand planner chosen for this song; None = the default
+    planner: str | None = None  # one of PLANNERS chosen for this song; None = the default
 
     def row(self, hid: str) -> RowSettings:
         return self.rows.get(hid) or RowSettings()
@@ -102,3 +102,8 @@ class Song:
 
     def duration(self, tempo: float | None = None) -> float:
         return self.length_steps * self.step_seconds(tempo)
+
+
+# The hand planners a song may name (core.motion.planner implements them); here, below the
+# motion code, so a song file can be checked without importing it.
+PLANNERS = ("natural", "thesis")

@@ -11,9 +11,10 @@ import pytest
 
 from core.document import Document, SetNote, SetTempo
 from core.kit import ops
+from core.motion.plan import planned_strokes
 from core.motion.planner import plan, unreachable_strokes
 from core.song.model import Block, Song
-from core.timeline import planned_strokes, strokes
+from core.timeline import strokes
 
 
 def make(kit, tempo, notes):

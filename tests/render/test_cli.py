@@ -86,8 +86,8 @@ def test_render_video_gif(tmp_path, gl_ctx):
 
 
 def test_video_frames_follow_the_pose_source(tmp_path, gl_ctx, kit):
+    from core.motion.pose import ScenePose
     from core.render.meshes import translate
-    from core.render.pose import ScenePose
     from core.render.video import render_video
     from core.render.view import KitView
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from core.hanim.model import Humanoid, Joint, Mesh, Segment
+from core.motion.pose import ScenePose
 from core.render import meshes as M
 from core.render.drummer_scene import DrummerScene
-from core.render.pose import ScenePose
 from core.render.rest_pose import seated_rest_pose
 
 

@@ -27,7 +27,7 @@ def test_viewport_falls_back_to_schematic(monkeypatch, kit):
     vp = Viewport(160, 90, cols=60, rows=20)
     assert not vp.available and "libegl1" in vp.message
     vp.set_kit(kit)
-    from core.render.pose import ScenePose
+    from core.motion.pose import ScenePose
 
     tips = {"left": kit.hitpoint_world("snare/head"), "right": kit.hitpoint_world("ride/bow")}
     frame = vp.draw(ScenePose(stick_tips=tips))

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from core.kit import ops
+from core.motion.pose import ScenePose
 from core.render import materials as mat
 from core.render.camera import PRESETS
 from core.render.meshes import translate
-from core.render.pose import ScenePose
 
 from .conftest import H, W, pixel
 

@@ -62,7 +62,7 @@ def test_render_error_is_kept_not_raised():
 
 
 def test_worker_with_real_viewport(kit):
-    from core.render.pose import ScenePose
+    from core.motion.pose import ScenePose
     from core.render.viewport import Viewport
 
     def make():
@@ -78,7 +78,7 @@ def test_worker_with_real_viewport(kit):
 
 
 def test_viewport_worker_follows_the_clock_and_view_changes(kit):
-    from core.render.pose import ScenePose
+    from core.motion.pose import ScenePose
     from core.render.worker import ViewportWorker
 
     now = {"t": 0.5}
