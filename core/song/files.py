@@ -30,6 +30,7 @@ from core.song.model import (
     GRACES,
     HANDS,
     HIHAT_STATES,
+    PLANNERS,
     SUPPORTED_METERS,
     TEMPO_RANGE,
     Block,
@@ -139,8 +140,6 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
         song.tempo = float(tempo)
     planner = r.get(data, "planner", "", str)
     if planner is not None:
-        from core.motion.planner import PLANNERS
-
         if planner not in PLANNERS:
             r.error("planner", f"unknown planner {planner!r} (choose from {', '.join(PLANNERS)})")
         else:
