@@ -43,7 +43,11 @@ def build() -> Kit:
     kit = Kit(name="default", version="1",
               info="Classic right-handed 5-piece: 22\" kick, 10\" and 12\" rack toms, 14\" snare, "
                    "16\" floor tom, 14\" hi-hat, 20\" ride, 16\" crash. Positions for a seated "
-                   "drummer about 1.75 m tall on a 55 cm throne.")
+                   "drummer about 1.75 m tall on a 53 cm throne.")
+    # The throne sits 12 cm behind the origin: with the feet on the pedals the thighs then
+    # slope about 13 degrees down and pass under the snare's shell (docs/decisions/0009).
+    kit.throne_position = (0.0, 0.0, -0.12)
+    kit.throne_height = 0.53
     doc = Document(kit, Song())
     doc.apply(AddPart("root", "kick"))
     place(doc, "kick", -0.12, None, 0.72)
@@ -55,11 +59,15 @@ def build() -> Kit:
     doc.apply(RotatePart("tom1", "y", math.radians(8), absolute=True))
     doc.apply(RotatePart("tom2", "y", math.radians(-8), absolute=True))
     doc.apply(EditHitpoint("tom2/head", {"levels": levels("tom2")}))
+    # Rack toms a little above the snare, so the snare fits under them.
+    for tom in ("tom1", "tom2"):
+        doc.apply(MovePart(tom, "y", 0.08, absolute=True))
 
     doc.apply(AddPart("root", "snare-stand"))
-    place(doc, "snarestand", 0.06, None, 0.33)
+    place(doc, "snarestand", 0.06, None, 0.40)
     doc.apply(AddPart("snarestand", "snare"))
-    doc.apply(MovePart("snare", "y", 0.03, absolute=True))
+    # Snare head at about 0.77 m: a few centimetres above the thighs, the hands at elbow height.
+    doc.apply(MovePart("snare", "y", 0.15, absolute=True))
 
     doc.apply(AddPart("root", "hihat-stand"))
     place(doc, "hihatstand", 0.36, None, 0.62)

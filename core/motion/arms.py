@@ -25,8 +25,16 @@ from core.motion.rig import SHOULDER_TO_TIP_CONTACT, SIDE_PREFIX, DrummerRig
 from core.timeline import Stroke
 
 TIP_ANGLE = (8.0, 28.0)  # degrees between stick and head for tip strokes (SPEC: 5..30)
-SHOULDER_ANGLE = (-8.0, -28.0)  # edge strokes meet the rim from below the plane
+# Edge strokes come from above too (docs/decisions/0009): on a cymbal the shaft crosses
+# the edge with the tip past it, outside the cymbal; on a drum's rim it is a rimshot, the
+# shaft on the rim and the tip on the head at once.
+SHOULDER_ANGLE = (8.0, 24.0)
 AZIMUTHS = (0.0, -20.0, 20.0, -40.0, 40.0, -60.0, 60.0)  # degrees around the reach line
+EDGE_TURNS = (0.0, 15.0, 30.0, 45.0, 60.0)  # cymbal edge: from the tangent toward outward
+HAND_CLEAR = 0.06  # m: the wrist this far above the struck surface (or more) costs nothing
+HAND_WEIGHT = 30.0
+HANG_WEIGHT = 2.0  # cost per metre of elbow away from where it hangs at ease
+CYMBALS = ("crash", "ride", "hihat", "splash", "china")
 EASE_SMOOTH, EASE_IN, EASE_OUT = 0, 1, 2
 AIR_DIRECTION_WEIGHT = 0.04
 ELBOW_WEIGHT = 20.0  # cost per metre of elbow above the hitpoint
@@ -36,6 +44,10 @@ SIDE_WEIGHT = 10.0  # cost per metre of the hand short of OWN_SIDE on its own si
 OWN_SIDE = 0.07  # m: the wrist this far to its own side of the hitpoint (or more)
 MAX_SPREAD = 3.0  # clearance may push an air key at most this many SPREADs aside
 SPREAD = 0.05  # m: above a drum, each stick tip keeps to its own side of the hitpoint
+REST_HEIGHT = 0.06  # m: the stick tip over the hand's home drum at rest
+MAX_DOWN = 0.22  # s: the longest downstroke
+MAX_REBOUND = 0.12  # s: the longest rebound
+TRAVEL_SPEED = 3.0  # m/s: the tip's average speed on a move between drums, at most
 
 
 def stroke_height(velocity: int) -> float:
@@ -83,64 +95,112 @@ class ArmPlanner:
         self.points = {h: self.kit.hitpoint_world(h, m) for h in refs}
         self.normals = {h: self.kit.hitpoint_normal(h, m) for h in refs}
         self.kinds = {h: r.hitpoint.kind for h, r in refs.items()}
+        self.refs = refs
 
     def shoulder(self, side: str) -> np.ndarray:
         return self.rig.joint_world(self.rig.seated, f"{SIDE_PREFIX[side]}_shoulder")
 
+    def _edge(self, hid: str) -> tuple[str, np.ndarray, float]:
+        """(what the hitpoint's part is: "cymbal"/"drum", its centre, radius) for edges."""
+        ref = self.refs[hid]
+        part = ref.part
+        m = self.kit.world_matrices()[part.id]
+        return ("cymbal" if part.role in CYMBALS else "drum"), m[:3, 3].copy(), part.diameter / 2
+
+    def _candidates(self, side: str, hid: str):
+        """Stick directions (and the tip place) to try for a stroke on ``hid``, most
+        natural first: (direction, tip, elevation, azimuth cost)."""
+        p, n = self.points[hid], self.normals[hid]
+        own_sign = 1.0 if side == "LH" else -1.0
+        if self.kinds[hid] != "shoulder":
+            a0 = p - self.shoulder(side)
+            a0 = a0 - n * float(a0 @ n)
+            a0 /= np.linalg.norm(a0)
+            lo, hi = TIP_ANGLE
+            for az in AZIMUTHS:
+                # Azimuths count toward the hand's own side (+X is the drummer's left), so a
+                # mirrored kit gets the mirrored search and the mirrored pose.
+                a = _rotate(a0, n, math.radians(az * own_sign))
+                for f in (0.3, 0.6, 0.0, 1.0):
+                    el = lo + (hi - lo) * f
+                    th = math.radians(el)
+                    yield math.cos(th) * a - math.sin(th) * n, p, el, 0.01 * abs(az)
+            return
+        what, centre, radius = self._edge(hid)
+        radial = p - centre
+        radial -= n * float(radial @ n)
+        radial /= max(np.linalg.norm(radial), 1e-9)
+        if what == "drum":
+            # Rimshot: the stick across the rim toward the centre, the tip on the head.
+            rim_h = float((p - centre) @ n)
+            el = math.degrees(math.asin(min(0.5, max(rim_h, 0.004) / SHOULDER_TO_TIP_CONTACT)))
+            for az in (0.0, -15.0, 15.0, -30.0, 30.0):
+                a = _rotate(-radial, n, math.radians(az * own_sign))
+                th = math.radians(el)
+                d = math.cos(th) * a - math.sin(th) * n
+                yield d, p + d * SHOULDER_TO_TIP_CONTACT, el, 0.01 * abs(az)
+            return
+        # Cymbal edge: the shaft meets the edge with the stick running from the tangent to
+        # straight out, the tip beyond the edge; the hand is where it is for the bow.
+        tangent = np.cross(n, radial)
+        if float(tangent @ (p - self.shoulder(side))) < 0:
+            tangent = -tangent
+        lo, hi = SHOULDER_ANGLE
+        for sign in (1.0, -1.0):
+            t = tangent * sign
+            for turn in EDGE_TURNS:
+                a = math.cos(math.radians(turn)) * t + math.sin(math.radians(turn)) * radial
+                for f in (0.4, 0.0, 0.8):
+                    el = lo + (hi - lo) * f
+                    th = math.radians(el)
+                    d = math.cos(th) * a - math.sin(th) * n
+                    tip = p + d * SHOULDER_TO_TIP_CONTACT
+                    yield d, tip, el, 0.005 * turn + (0.3 if sign < 0 else 0.0)
+
     def impact(self, side: str, hid: str) -> tuple[Contact, np.ndarray, float]:
         """The impact pose of ``side`` on ``hid``: (contact, chain angles, position error).
-        Tries stick directions around the line from the shoulder and keeps the most natural
-        one that reaches: on target, stick at its angle, elbow low, least twist."""
+        Tries stick directions and keeps the most natural one that reaches: on target,
+        stick at its angle, elbow hanging near the side, hand above the surface, forearm
+        along the drum, each stick on its own side of the drum."""
         key = (side, hid)
         if key in self._impact:
             return self._impact[key]
         p, n = self.points[hid], self.normals[hid]
         shoulder_stroke = self.kinds[hid] == "shoulder"
-        a0 = p - self.shoulder(side)
-        a0 = a0 - n * float(a0 @ n)
-        a0 /= np.linalg.norm(a0)
-        lo, hi = SHOULDER_ANGLE if shoulder_stroke else TIP_ANGLE
-        elevations = [lo + (hi - lo) * f for f in (0.3, 0.6, 0.0, 1.0)]
+        pre = SIDE_PREFIX[side]
+        sk = self.rig.skel
+        elbow_j, wrist_j, shoulder_j = (sk.index(f"{pre}_{j}") for j in ("elbow", "wrist", "shoulder"))
+        lo_ok, hi_ok = sorted(SHOULDER_ANGLE if shoulder_stroke else TIP_ANGLE)
+        hang = self.rig.elbow_hang(side)
         best = None
-        elbow_j = self.rig.skel.index(f"{SIDE_PREFIX[side]}_elbow")
-        wrist_j = self.rig.skel.index(f"{SIDE_PREFIX[side]}_wrist")
-        shoulder_j = self.rig.skel.index(f"{SIDE_PREFIX[side]}_shoulder")
-        # Azimuths count toward the hand's own side (+X is the drummer's left), so a
-        # mirrored kit gets the mirrored search and the mirrored pose.
-        own_sign = 1.0 if side == "LH" else -1.0
-        for az in AZIMUTHS:
-            a = _rotate(a0, n, math.radians(az * own_sign))
-            for el in elevations:
-                th = math.radians(el)
-                d = math.cos(th) * a - math.sin(th) * n
-                tip = p + d * SHOULDER_TO_TIP_CONTACT if shoulder_stroke else p
-                ang, pe, ae = self.rig.solve_arm(side, tip, d)
-                self.solves += 1
-                full = self._full(side, ang)
-                pos, _ = self.rig.forward(full)
-                elbow_y = pos[elbow_j][1]
-                wrist_x = pos[wrist_j][0]
-                butt, tip_now = self.rig.stick(full, side)
-                got = stick_angle_deg(tip_now - butt, n)
-                if shoulder_stroke:  # what touches is the shoulder, where the stick ends up
-                    d_now = (tip_now - butt) / np.linalg.norm(tip_now - butt)
-                    pe = float(np.linalg.norm(tip_now - d_now * SHOULDER_TO_TIP_CONTACT - p))
-                lo_ok, hi_ok = sorted((lo, hi))
-                outside = max(0.0, lo_ok - 1.0 - got, got - hi_ok - 1.0)  # SPEC: 5..30
-                # Elbows low: above the hitpoint's height is a chicken wing. The hand stays
-                # on its own side of the drum, so two sticks on one drum make a V, not an X.
-                own = (wrist_x - p[0]) * (1.0 if side == "LH" else -1.0)
-                flare = (pos[elbow_j][0] - pos[shoulder_j][0]) * (1.0 if side == "LH" else -1.0)
-                cost = (200.0 * pe + 5.0 * ae + 0.01 * abs(az) + 10.0 * outside
-                        + ELBOW_WEIGHT * max(0.0, elbow_y - (p[1] - 0.08))
-                        + SIDE_WEIGHT * max(0.0, OWN_SIDE - own)
-                        + FLARE_WEIGHT * max(0.0, flare - FLARE_FREE))
-                if best is None or cost < best[0]:
-                    best = (cost, Contact(p, n, d, tip, el), ang, pe)
-                if pe < 1e-4 and ae < 1e-3 and az == 0.0 and el == elevations[0]:
-                    break
-            if best[3] < 1e-4 and abs(az) >= 20.0:
-                break
+        for d, tip, el, extra in self._candidates(side, hid):
+            elbow = self.rig.elbow_goal(side, tip, d)
+            ang, pe, ae = self.rig.solve_arm(side, tip, d, elbow=elbow)
+            self.solves += 1
+            full = self._full(side, ang)
+            pos, _ = self.rig.forward(full)
+            butt, tip_now = self.rig.stick(full, side)
+            got = stick_angle_deg(tip_now - butt, n)
+            if shoulder_stroke:  # what touches is the shoulder, where the stick ends up
+                d_now = (tip_now - butt) / np.linalg.norm(tip_now - butt)
+                pe = float(np.linalg.norm(tip_now - d_now * SHOULDER_TO_TIP_CONTACT - p))
+            else:
+                pe = float(np.linalg.norm(tip_now - p))
+            outside = max(0.0, lo_ok - 1.0 - got, got - hi_ok - 1.0)  # SPEC: 5..30
+            wrist = pos[wrist_j]
+            own = (wrist[0] - p[0]) * (1.0 if side == "LH" else -1.0)
+            above = float((wrist - p) @ n)
+            fore = wrist - pos[elbow_j]
+            fore /= max(np.linalg.norm(fore), 1e-9)
+            flare = (pos[elbow_j][0] - pos[shoulder_j][0]) * (1.0 if side == "LH" else -1.0)
+            cost = (200.0 * pe + 5.0 * ae + extra + 10.0 * outside
+                    + HANG_WEIGHT * float(np.linalg.norm(pos[elbow_j] - hang))
+                    + HAND_WEIGHT * max(0.0, HAND_CLEAR - above)
+                    + 0.5 * max(0.0, abs(float(fore @ n)) - 0.35)
+                    + SIDE_WEIGHT * max(0.0, OWN_SIDE - own)
+                    + FLARE_WEIGHT * max(0.0, flare - FLARE_FREE))
+            if best is None or cost < best[0]:
+                best = (cost, Contact(p, n, d, tip, el), ang, pe)
         self._impact[key] = (best[1], best[2], best[3])
         return self._impact[key]
 
@@ -174,14 +234,22 @@ class ArmPlanner:
         flat /= max(np.linalg.norm(flat), 1e-9)
         own = np.array([-SPREAD if side == "RH" else SPREAD, 0.0, 0.0]) * sq
         target = contact.tip + contact.normal * hq - flat * bq + own
-        # In the air the tip's place matters; the stick's exact angle hardly does.
-        ang, _, _ = self.rig.solve_arm(side, target, d_up, weight=AIR_DIRECTION_WEIGHT)
+        # In the air the tip's place matters; the stick's exact angle hardly does. The
+        # elbow follows the same rule as at impact, so a stroke is wrist and forearm.
+        elbow = self.rig.elbow_goal(side, target, d_up)
+        ang, _, _ = self.rig.solve_arm(side, target, d_up, weight=AIR_DIRECTION_WEIGHT,
+                                       elbow=elbow)
         self.solves += 1
         self._keys[key] = ang
         return ang
 
-    def rest(self, side: str) -> np.ndarray:
-        return self.rig.seated[self.rig.arms[side].chain.joints].copy()
+    def rest(self, side: str, home: str | None = None) -> np.ndarray:
+        """The rest pose: with ``home`` (the hand's usual drum), the stick low over it
+        (SPEC §7's ready position: sticks over the snare and the hi-hat); else the seated
+        rest of the rig, elbows at the sides."""
+        if home is None or home not in self.points:
+            return self.rig.seated[self.rig.arms[side].chain.joints].copy()
+        return self.above(side, home, REST_HEIGHT, 0.04, math.radians(8.0))
 
 
 @dataclass
@@ -228,7 +296,9 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
     order, all for this hand."""
     step32 = 60.0 / tempo / 8.0
     keys: list[tuple[float, np.ndarray, int]] = []  # (time, angles, ease INTO this key)
-    rest = planner.rest(side)
+    tips = [s.hitpoint for _, s in strokes if planner.kinds.get(s.hitpoint) == "tip"]
+    home = max(set(tips), key=tips.count) if tips else None
+    rest = planner.rest(side, home)
     impacts = []
 
     air: dict[int, list] = {}
@@ -247,35 +317,58 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
         """(downstroke duration, tip height) of stroke ``n``."""
         s = strokes[n][1]
         gap = s.time - strokes[n - 1][1].time if n > 0 else math.inf
-        # The approach shortens when strokes are close: a 1/16 at most, 45 % of the gap.
-        down = min(2.0 * step32, 0.45 * gap)
+        # The approach shortens when strokes are close: a 1/16 at most, 45 % of the gap,
+        # and never longer than a drummer's downstroke (a slow song is not played in
+        # slow motion: the time left goes to the move from the last drum).
+        down = min(2.0 * step32, 0.45 * gap, MAX_DOWN)
         # The tip cannot fall faster than about 3.5 m/s on average.
         return down, min(stroke_height(s.velocity), 3.5 * down)
+
+    def tip_of(ang):
+        full = planner.rig.seated.copy()
+        full[planner.rig.arms[side].chain.joints] = ang
+        return planner.rig.stick(full, side)[1]
 
     for n, (idx, s) in enumerate(strokes):
         down, h = approach(n)
         if at_rest:  # leave the rest pose a quarter note (at most 0.6 s) before the upswing
             add(max(keys[-1][0], s.time - down - min(bar / 4.0, 0.6)), rest, EASE_SMOOTH)
         cock = math.radians(10.0 + 30.0 * min(s.velocity, 128) / 128.0)
-        add(s.time - down, planner.above(side, s.hitpoint, h, 0.02, cock), EASE_SMOOTH,
-            (s.hitpoint, h, 0.02, cock))
+        up = planner.above(side, s.hitpoint, h, 0.02, cock)
+        if n > 0 and strokes[n - 1][1].hitpoint != s.hitpoint and not at_rest:
+            # A move between drums: when the rebound leaves too little time to travel at a
+            # drummer's pace, the hand goes straight from the last impact to this upswing.
+            t_prev, a_prev = keys[-1][0], keys[-1][1]
+            dist = float(np.linalg.norm(tip_of(up) - tip_of(a_prev)))
+            if dist / max(s.time - down - t_prev, 1e-3) > TRAVEL_SPEED and len(keys) >= 2 \
+                    and (len(keys) - 1) in air:
+                del air[len(keys) - 1]
+                keys.pop()
+        add(s.time - down, up, EASE_SMOOTH, (s.hitpoint, h, 0.02, cock))
         _, impact_angles, _ = planner.impact(side, s.hitpoint)
         add(s.time, impact_angles, EASE_IN)
         impacts.append((s.time, idx, s.hitpoint))
         gap_next = strokes[n + 1][1].time - s.time if n + 1 < len(strokes) else math.inf
-        rebound = min(step32, 0.3 * gap_next)
+        rebound = min(step32, 0.3 * gap_next, MAX_REBOUND)
         add(s.time + rebound, planner.above(side, s.hitpoint, 0.6 * h, 0.06, 0.6 * cock),
             EASE_OUT, (s.hitpoint, 0.6 * h, 0.06, 0.6 * cock))
         # Idle for a bar: back to rest over half a bar, if that is over before the next
-        # stroke has to start from there.
+        # stroke has to start from there. Away from its home drum (a crash, a ride far
+        # out) the hand does not wait there: it comes back as soon as the stroke is done.
         next_leave = math.inf
         if n + 1 < len(strokes):
             nd, _ = approach(n + 1)
             next_leave = strokes[n + 1][1].time - nd - min(bar / 4.0, 0.6)
-        at_rest = s.time + 1.5 * bar <= next_leave
+        away = home is not None and s.hitpoint != home
+        back_in = min(bar / 2.0, 0.6) if away else 1.5 * bar
+        at_rest = s.time + rebound + back_in <= next_leave and (
+            away or s.time + 1.5 * bar <= next_leave)
         if at_rest:
-            add(s.time + bar, keys[-1][1], EASE_SMOOTH)
-            add(s.time + 1.5 * bar, rest, EASE_SMOOTH)
+            if away:
+                add(s.time + rebound + back_in, rest, EASE_SMOOTH)
+            else:
+                add(s.time + bar, keys[-1][1], EASE_SMOOTH)
+                add(s.time + 1.5 * bar, rest, EASE_SMOOTH)
     if keys[-1][0] < length:
         add(max(length, keys[-1][0] + 1e-3), keys[-1][1], EASE_SMOOTH)
     times = np.array([k[0] for k in keys])

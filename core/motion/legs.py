@@ -65,6 +65,9 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
         if what == "pedal":
             # The foot starts its motion ahead of the pedal: the lift begins a 1/16 early.
             up = min(2.0 * step32, 0.45 * (t - prev), 0.15)
+            # Hold still until the lift begins: eased over a long gap, the toe would creep
+            # up for seconds (and a hi-hat foot would open its hi-hat under closed notes).
+            add(max(keys[-1][0], t - 2.0 * up), keys[-1][1], EASE_SMOOTH)
             add(t - up, lifted(foot_lift(s.velocity)), EASE_SMOOTH)
             add(t, pressed, EASE_IN)
             impacts.append((t, idx, s.hitpoint))

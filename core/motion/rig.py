@@ -6,7 +6,7 @@ Everything here is derived from (kit, humanoid) once per kit; the motion code re
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
@@ -22,7 +22,27 @@ DIRECTION_WEIGHT = 0.3  # impact poses: the stick's angle matters almost as much
 SHOULDER_TO_TIP_CONTACT = 0.06  # a shoulder stroke touches 6 cm back from the tip
 PEDAL_TRAVEL = 0.035  # m: how far a pedal board's front goes down in a stroke
 ARM_BASE = "shoulder"  # the collarbone stays put: free it and the IK shrugs the shoulders
-LEAN = {D.LOWER_SPINE: math.radians(8.0), D.MID_SPINE: math.radians(4.0)}  # forward flexion
+LEAN = {D.LOWER_SPINE: math.radians(12.0), D.MID_SPINE: math.radians(6.0)}  # forward flexion
+# Where a drummer's elbow hangs when nothing pulls it away: below the shoulder, a little
+# out to the side and forward (unit direction: out, down, forward; scaled by the upper arm).
+ELBOW_HANG = np.array([0.15, -0.92, 0.30]) / np.linalg.norm([0.15, -0.92, 0.30])
+# The final solve of an elbow-guided pose moves the shoulder reluctantly, so the elbow
+# stays where it was put and the wrist and forearm do the fine work.
+SHOULDER_STIFF = 0.85
+# Matched grip: the stick leaves the line of the forearm at about this angle (the wrist's
+# deviation moves it some 25 degrees either way).
+GRIP_ANGLE = math.radians(65.0)
+_A, _B = np.meshgrid(np.radians(np.arange(40.0, 101.0, 5.0)), np.radians(np.arange(0.0, 360.0, 3.0)))
+_CONE = (_A.ravel(), _B.ravel())
+
+
+@dataclass(frozen=True)
+class ArmGeometry:
+    """Lengths of one arm in the zero pose, for placing the elbow before the IK solve."""
+
+    upper: float  # shoulder -> elbow
+    fore: float  # elbow -> grip (the point of the stick nearest the wrist), wrist straight
+    grip: float  # grip -> stick tip
 
 
 @lru_cache(maxsize=2)
@@ -49,6 +69,7 @@ class DrummerRig:
     foot_pedal: dict[str, np.ndarray | None]  # "RF"/"LF" -> pedal point in the kit frame
     head_joints: tuple[int, int]  # (neck, skull) joint indices that turn the head
     foot_press: dict[str, float]  # "RF"/"LF" -> ankle X angle with the pedal pressed
+    geometry: dict[str, ArmGeometry] = field(default_factory=dict)
     _solvers: dict = field(default_factory=dict)
 
     @classmethod
@@ -80,6 +101,7 @@ class DrummerRig:
         rig = cls(humanoid, skel, sp.root, pose, arms, feet,
                   (skel.index(D.NECK), skel.index(D.HEAD)), {})
         rig.foot_press = {f: rig._press_angle(f, p) for f, p in feet.items() if p is not None}
+        rig.geometry = {side: _arm_geometry(skel, SIDE_PREFIX[side]) for side in SIDES}
         rig.seated = rig._with_rest_arms(pose)
         for arm in rig.arms.values():
             arm.solver = FrameSolver(skel, [arm.chain], [arm.axis], [DIRECTION_WEIGHT],
@@ -120,40 +142,154 @@ class DrummerRig:
 
     # ---- rest pose ---------------------------------------------------------------------
     def rest_tip_goal(self, side: str, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """SPEC §7 rest: elbows at the body, forearms level, sticks slightly up and in."""
-        p = SIDE_PREFIX[side]
-        sh = self.joint_world(pose, f"{p}_shoulder")
+        """SPEC §7 rest: elbows hanging at the sides, forearms about level pointing forward
+        and a little in, the sticks across them at the grip's angle and slightly up."""
+        g = self.geometry[side]
         inward = -1.0 if side == "LH" else 1.0  # toward the body's midline (X is left)
-        elbow = sh + np.array([0.0, -0.29, 0.04])
-        wrist = elbow + np.array([inward * 0.02, 0.0, 0.26])
-        d = np.array([inward * 0.12, 0.15, 0.98])
+        f = np.array([inward * 0.05, -0.10, 0.99])
+        f /= np.linalg.norm(f)
+        across = np.cross([0.0, 1.0, 0.0], f) * inward  # horizontal, toward the midline
+        across /= np.linalg.norm(across)
+        if across[0] * inward < 0:
+            across = -across
+        # The wrist's ulnar deviation brings the stick toward the forearm's line, so the
+        # two sticks at rest point forward in a V and stay apart.
+        rest_angle = GRIP_ANGLE - math.radians(25.0)
+        d = math.cos(rest_angle) * f + math.sin(rest_angle) * across + np.array([0, 0.12, 0])
         d /= np.linalg.norm(d)
-        return wrist + 0.31 * d, d
+        grip = self.elbow_hang(side, pose) + g.fore * f
+        return grip + g.grip * d, d
+
+    def elbow_hang(self, side: str, pose: np.ndarray | None = None) -> np.ndarray:
+        """Where the elbow hangs at ease in ``pose`` (default: seated)."""
+        p = SIDE_PREFIX[side]
+        sh = self.joint_world(self.seated if pose is None else pose, f"{p}_shoulder")
+        out = ELBOW_HANG * np.array([-1.0 if side == "RH" else 1.0, 1.0, 1.0])
+        return sh + self.geometry[side].upper * out
+
+    def elbow_goal(self, side: str, tip: np.ndarray, direction: np.ndarray,
+                   pose: np.ndarray | None = None) -> np.ndarray:
+        """The elbow for a stick tip at ``tip`` along ``direction``. The fist holds the
+        stick across the forearm (matched grip: the stick leaves the forearm's line at
+        GRIP_ANGLE, more or less as the wrist bends), so the forearm lies on a cone around
+        the stick; of the elbows on that cone one upper arm from the shoulder, the one
+        nearest where the elbow hangs at ease, with the grip angle nearest its middle."""
+        p = SIDE_PREFIX[side]
+        pose = self.seated if pose is None else pose
+        sh = self.joint_world(pose, f"{p}_shoulder")
+        g = self.geometry[side]
+        d = direction / np.linalg.norm(direction)
+        grip = tip - g.grip * d
+        e1 = np.cross(d, [0.0, 1.0, 0.0])
+        if np.linalg.norm(e1) < 1e-6:
+            e1 = np.cross(d, [1.0, 0.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(d, e1)
+        al, be = _CONE
+        f = (np.cos(al)[:, None] * d + np.sin(al)[:, None] * (np.cos(be)[:, None] * e1
+                                                              + np.sin(be)[:, None] * e2))
+        elbows = grip - g.fore * f  # forearm points from the elbow to the grip
+        miss = np.abs(np.linalg.norm(elbows - sh, axis=1) - g.upper)
+        hang = self.elbow_hang(side, pose)
+        cost = (np.linalg.norm(elbows - hang, axis=1) + 0.08 * np.abs(al - GRIP_ANGLE)
+                + 4.0 * miss)
+        k = int(np.argmin(cost))
+        e = elbows[k] - sh
+        return sh + g.upper * e / max(np.linalg.norm(e), 1e-9)
 
     def _with_rest_arms(self, pose: np.ndarray) -> np.ndarray:
         """The rest pose keeps the collarbones where they are: shoulder to stick only."""
         out = pose.copy()
-        for side, arm in self.arms.items():
-            p = SIDE_PREFIX[side]
-            chain = self.skel.chain(f"{p}_shoulder", f"{p}_stick_tip")
-            solver = FrameSolver(self.skel, [chain], [arm.axis], [0.3], root=self.root)
+        for side in self.arms:
             target, d = self.rest_tip_goal(side, out)
-            out = solver.solve(target[None], d[None], pose=out, from_rest=False)
+            elbow = self.elbow_goal(side, target, d, out)
+            out = self._guided(side, target, d, elbow, out, 0.3)
         return out
 
-    def solve_arm(self, side: str, target: np.ndarray, direction: np.ndarray,
-                  pose: np.ndarray | None = None, weight: float = DIRECTION_WEIGHT
-                  ) -> tuple[np.ndarray, float, float]:
-        """Solve one hand's stick tip to ``target`` with the stick along ``direction``,
-        starting from the rest pose (SPEC §9 'solve from rest'). ``weight``: metres of
-        position error one radian of direction error is worth. Returns the chain's angles
-        (n, 3) and the position / angle errors."""
-        arm = self.arms[side]
-        solver = arm.solver if weight == DIRECTION_WEIGHT else self._solver(side, weight)
-        full = solver.solve(target[None], direction[None], pose=pose, from_rest=True)
-        info = solver.info
-        return full[arm.chain.joints].copy(), float(info[0, 0]), float(info[0, 1])
+    def _guided(self, side: str, target: np.ndarray, direction: np.ndarray,
+                elbow: np.ndarray, start: np.ndarray, weight: float) -> np.ndarray:
+        """Upper arm and forearm placed so the elbow is at ``elbow`` and the forearm points
+        at the grip (closed form), then the stick tip and direction solved from there with
+        the shoulder held stiff, so the elbow stays close to where it was put."""
+        d = direction / np.linalg.norm(direction)
+        grip = target - self.geometry[side].grip * d
+        pose = self._place_arm(side, elbow, grip, start)
+        return self._tip_solver(side, weight).solve(target[None], d[None], pose=pose,
+                                                     from_rest=False)
 
+    def _place_arm(self, side: str, elbow: np.ndarray, grip: np.ndarray,
+                   start: np.ndarray) -> np.ndarray:
+        p = SIDE_PREFIX[side]
+        sk = self.skel
+        js, je = sk.index(f"{p}_shoulder"), sk.index(f"{p}_elbow")
+        pos, rot = self.forward(start)
+        u = elbow - pos[js]
+        f = grip - elbow
+        u = u / max(np.linalg.norm(u), 1e-9)
+        f = f / max(np.linalg.norm(f), 1e-9)
+        u0, f0 = self._zero_dirs()[side]
+        # Elbow flexion: the angle between upper arm and forearm (flexion is -X).
+        bend = math.acos(max(-1.0, min(1.0, float(u @ f)))) - math.acos(
+            max(-1.0, min(1.0, float(u0 @ f0))))
+        flex = min(max(-bend, sk.llimit[je, 0]), sk.ulimit[je, 0])
+        f0b = euler_matrix((flex, 0.0, 0.0)) @ f0
+        if np.linalg.norm(np.cross(u, f)) < 1e-3:  # straight arm: bend plane from the zero pose
+            f = f + 1e-2 * (f0b - u0 * float(f0b @ u0))
+        world = _triad(u, f) @ _triad(u0, f0b).T
+        par = int(sk.parent[js])
+        local = rot[par].T @ world if par >= 0 else world
+        out = start.copy()
+        out[js] = np.clip(_euler_of(local), sk.llimit[js], sk.ulimit[js])
+        out[je, 0] = flex
+        return out
+
+    def _tip_solver(self, side: str, weight: float) -> FrameSolver:
+        key = ("held", side, weight)
+        if key not in self._solvers:
+            p = SIDE_PREFIX[side]
+            sk = self.skel
+            stiff = sk.stiffness.copy()
+            j = sk.index(f"{p}_shoulder")
+            stiff[j] = np.maximum(stiff[j], SHOULDER_STIFF)
+            held = replace(sk, stiffness=stiff)
+            arm = self.arms[side]
+            self._solvers[key] = FrameSolver(held, [arm.chain], [arm.axis], [weight],
+                                             root=self.root)
+        return self._solvers[key]
+
+    def _zero_dirs(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per side: upper-arm and forearm (elbow -> grip) directions in the zero pose."""
+        if "zero_dirs" not in self._solvers:
+            c = self.skel.zero_centers()
+            out = {}
+            for side in SIDES:
+                p = SIDE_PREFIX[side]
+                sh, el, wr = (c[self.skel.index(f"{p}_{n}")] for n in ("shoulder", "elbow", "wrist"))
+                grip = _grip_point(self.skel, p, c)
+                out[side] = ((el - sh) / np.linalg.norm(el - sh),
+                             (grip - el) / np.linalg.norm(grip - el))
+            self._solvers["zero_dirs"] = out
+        return self._solvers["zero_dirs"]
+
+    def solve_arm(self, side: str, target: np.ndarray, direction: np.ndarray,
+                  pose: np.ndarray | None = None, weight: float = DIRECTION_WEIGHT,
+                  elbow: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
+        """Solve one hand's stick tip to ``target`` with the stick along ``direction``.
+        Without ``elbow``: from the rest pose (SPEC §9 'solve from rest'). With ``elbow``
+        (a kit-frame point): the elbow is put there first and the final solve starts from
+        that pose (or from ``pose``'s arm when given and ``elbow`` is None, warm). ``weight``:
+        metres of position error one radian of direction error is worth. Returns the chain's
+        angles (n, 3) and the position / angle errors."""
+        arm = self.arms[side]
+        if elbow is not None:
+            full = self._guided(side, target, direction, elbow,
+                                self.seated if pose is None else pose, weight)
+            info = self._tip_solver(side, weight).info
+        else:
+            solver = arm.solver if weight == DIRECTION_WEIGHT else self._solver(side, weight)
+            full = solver.solve(target[None], direction[None], pose=pose, from_rest=pose is None)
+            info = solver.info
+        return full[arm.chain.joints].copy(), float(info[0, 0]), float(info[0, 1])
 
     def _solver(self, side: str, weight: float) -> FrameSolver:
         key = (side, weight)
@@ -162,6 +298,42 @@ class DrummerRig:
             self._solvers[key] = FrameSolver(self.skel, [arm.chain], [arm.axis], [weight],
                                              root=self.root, rest=self.seated)
         return self._solvers[key]
+
+
+def _triad(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """An orthonormal frame (columns) from two directions: the first exactly, the second
+    in the plane they span."""
+    x = a / np.linalg.norm(a)
+    n = np.cross(a, b)
+    n = n / max(np.linalg.norm(n), 1e-12)
+    return np.column_stack([x, n, np.cross(x, n)])
+
+
+def _euler_of(m: np.ndarray) -> np.ndarray:
+    """(ax, ay, az) with ``Ry @ Rx @ Rz == m`` (the inverse of ``euler_matrix``)."""
+    ax = math.asin(max(-1.0, min(1.0, -float(m[1, 2]))))
+    az = math.atan2(float(m[1, 0]), float(m[1, 1]))
+    ay = math.atan2(float(m[0, 2]), float(m[2, 2]))
+    return np.array([ax, ay, az])
+
+
+def _grip_point(skel: Skeleton, p: str, c: np.ndarray) -> np.ndarray:
+    """The point of the stick nearest the wrist in the zero pose (where the fist holds it)."""
+    wr = c[skel.index(f"{p}_wrist")]
+    jt, ot = skel.site(f"{p}_stick_tip")
+    jb, ob = skel.site(f"{p}_stick_butt")
+    tip, butt = c[jt] + ot, c[jb] + ob
+    a = (tip - butt) / np.linalg.norm(tip - butt)
+    return butt + a * float((wr - butt) @ a)
+
+
+def _arm_geometry(skel: Skeleton, p: str) -> ArmGeometry:
+    c = skel.zero_centers()
+    sh, el = (c[skel.index(f"{p}_{n}")] for n in ("shoulder", "elbow"))
+    jt, ot = skel.site(f"{p}_stick_tip")
+    grip = _grip_point(skel, p, c)
+    return ArmGeometry(float(np.linalg.norm(el - sh)), float(np.linalg.norm(grip - el)),
+                       float(np.linalg.norm(c[jt] + ot - grip)))
 
 
 def hihat_foot(kit: Kit) -> tuple[str | None, str | None]:

@@ -50,7 +50,7 @@ def test_every_demo_is_played_cleanly(song_path, tempo, lefty):
         assert 5.0 <= lo and hi <= 30.0
     if s["edge_stroke_angle_deg"]:
         lo, hi = s["edge_stroke_angle_deg"]
-        assert -30.0 <= lo and hi <= -5.0
+        assert 5.0 <= lo and hi <= 30.0  # from above too (docs/decisions/0009)
     assert s["limit_violations"] == 0
     assert s["crossings"] == 0
     assert s["unreachable"] == 0
@@ -159,12 +159,28 @@ def test_idle_hand_returns_to_rest_after_a_bar():
     perf = perf_of([(0, "floortom1/head", 0, 100)], tempo=120)
     s = perf.strokes[0]
     bar = 2.0
-    rest = perf.stick_tips(perf.rig.seated)["right" if s.limb == "RH" else "left"]
     side = "right" if s.limb == "RH" else "left"
+    # At rest the stick is low over the hand's home drum (here the only one it played).
+    rest_arm = perf.planner.rest(s.limb, s.hitpoint)
+    full = perf.rig.seated.copy()
+    full[perf.rig.arms[s.limb].chain.joints] = rest_arm
+    rest = perf.stick_tips(full)[side]
+    p = perf.planner.points[s.hitpoint]
+    assert 0.02 < rest[1] - p[1] < 0.12 and np.linalg.norm(rest - p) < 0.15
     hover = perf.stick_tips(perf.angles_at(s.time + 0.9 * bar))[side]
     back = perf.stick_tips(perf.angles_at(s.time + 1.6 * bar))[side]
-    assert np.linalg.norm(hover - rest) > 0.1  # not straight back after every stroke
+    assert np.linalg.norm(hover - rest) > 0.03  # not straight back after every stroke
     assert np.linalg.norm(back - rest) < 1e-6  # but not hovering for ever
+
+
+def test_after_a_crash_the_hand_comes_home_at_once():
+    steps = [(0, "hihat/bow", k, 90) for k in range(0, 8)] + [(0, "crash1/edge", 8, 120)]
+    perf = perf_of(steps, tempo=100)
+    crash = next(s for s in perf.strokes if s.hitpoint == "crash1/edge")
+    side = "right" if crash.limb == "RH" else "left"
+    home = perf.planner.points["hihat/bow"]
+    later = perf.stick_tips(perf.angles_at(crash.time + 0.8))[side]
+    assert np.linalg.norm(later - home) < 0.15
 
 
 def test_feet_press_their_pedals_with_the_ankle():
