@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from core.motion.arms import ArmPlanner, ArmTrack
+from core.motion.collide import forward_many
 from core.motion.rig import SIDE_PREFIX, DrummerRig
 
 RADII = {"upper": 0.045, "fore": 0.04, "stick": 0.0072}  # see core.motion.check
@@ -25,23 +26,19 @@ ROUNDS = 4
 def limb_segments(rig: DrummerRig, poses: np.ndarray) -> dict[str, dict[str, tuple]]:
     """Per side, per segment: (start (F, 3), end (F, 3)) for poses (F, J, 3)."""
     sk = rig.skel
-    n = len(poses)
     out: dict[str, dict[str, tuple]] = {}
     names = {}
     for side in ("RH", "LH"):
         p = SIDE_PREFIX[side]
         names[side] = (sk.index(f"{p}_shoulder"), sk.index(f"{p}_elbow"), sk.index(f"{p}_wrist"),
                        sk.site(f"{p}_stick_butt"), sk.site(f"{p}_stick_tip"))
-        out[side] = {k: (np.empty((n, 3)), np.empty((n, 3))) for k in ("upper", "fore", "stick")}
-    for f in range(n):
-        pos, rot = rig.forward(poses[f])
-        for side in ("RH", "LH"):
-            sh, el, wr, (jb, ob), (jt, ot) = names[side]
-            seg = out[side]
-            seg["upper"][0][f], seg["upper"][1][f] = pos[sh], pos[el]
-            seg["fore"][0][f], seg["fore"][1][f] = pos[el], pos[wr]
-            seg["stick"][0][f] = pos[jb] + rot[jb] @ ob
-            seg["stick"][1][f] = pos[jt] + rot[jt] @ ot
+    pos, rot = forward_many(rig, poses)  # one compiled loop over the frames
+    for side in ("RH", "LH"):
+        sh, el, wr, (jb, ob), (jt, ot) = names[side]
+        seg = out[side] = {}
+        seg["upper"] = (pos[:, sh], pos[:, el])
+        seg["fore"] = (pos[:, el], pos[:, wr])
+        seg["stick"] = (pos[:, jb] + rot[:, jb] @ ob, pos[:, jt] + rot[:, jt] @ ot)
     return out
 
 
