@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from core.audio.kernel import VoiceState, mix_block
+from core.audio.voices import VoiceState
 from core.audio.samples import Sound, load_sound
 from core.errors import AudioError
 
@@ -286,11 +286,18 @@ class VoiceBank:
 
 
 class Mixer:
-    """Mixes events from a bank, block by block; the voice state survives between blocks."""
+    """Mixes events from a bank, block by block; the voice state survives between blocks.
+
+    ``engine``: "numba" (the compiled kernel, for the live stream) or "numpy" (the same
+    samples bit for bit without loading numba, for files: see ``core.audio.npmix``)."""
 
     def __init__(self, bank: VoiceBank, max_voices: int = MAX_VOICES,
-                 steal_fade_s: float = STEAL_FADE_S, choke_fade_s: float = CHOKE_FADE_S):
+                 steal_fade_s: float = STEAL_FADE_S, choke_fade_s: float = CHOKE_FADE_S,
+                 engine: str = "numba"):
+        if engine not in ("numba", "numpy"):
+            raise ValueError(f"unknown mixing engine {engine!r}")
         self.bank = bank
+        self.engine = engine
         self.max_voices = max_voices
         self.steal_fade = max(1, round(steal_fade_s * bank.rate))
         self.choke_fade = max(1, round(choke_fade_s * bank.rate))
@@ -312,6 +319,14 @@ class Mixer:
         """Add samples [start, start + len(out)) to ``out``; returns the next event index."""
         offs, lens, data = self.bank.packed()
         st = self.state
+        if self.engine == "numpy":
+            from core.audio.npmix import mix_block as np_mix
+
+            return np_mix(out, int(start), events.onset, events.sound, events.gain_l,
+                          events.gain_r, events.group, events.off_by, int(e0), offs, lens,
+                          data, st, self.max_voices, self.steal_fade, self.choke_fade)
+        from core.audio.kernel import mix_block  # numba: loaded only when asked for
+
         return int(mix_block(
             out, np.int64(start), events.onset, events.sound, events.gain_l, events.gain_r,
             events.group, events.off_by, np.int64(e0), offs, lens, data,

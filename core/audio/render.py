@@ -2,6 +2,11 @@
 
 The file holds the tail of the last sounds. Same song, same bytes: the synthesis, the
 decoding and the mix are deterministic and the WAV header holds no date.
+
+A WAV is streamed (``render_to_wav``): mixed, limited, converted and written one block of
+``STREAM_BLOCK`` frames at a time into a temp file that replaces the target at the end, so
+memory does not grow with the song; the mixer is the numpy one (``core.audio.npmix``,
+the same samples as the live stream's numba kernel), so a file render never loads numba.
 """
 from __future__ import annotations
 
@@ -9,12 +14,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import wave
+
 import numpy as np
 
-from core.atomic import write_bytes_atomic
+from core.atomic import atomic_writer, write_bytes_atomic
 from core.audio.mixer import Events, Mixer, VoiceBank
 from core.audio.schedule import Program, Score
-from core.audio.wav import wav_bytes
+from core.audio.wav import pcm16, wav_bytes
 
 # Master gain before the 16-bit conversion, and the soft knee above which peaks are bent
 # smoothly towards full scale instead of clipping (only loud unisons of several hard
@@ -22,6 +29,7 @@ from core.audio.wav import wav_bytes
 MASTER_GAIN = 0.6
 KNEE = 0.9
 PROGRESS_BLOCK_S = 1.0
+STREAM_BLOCK = 32768  # frames mixed and written at a time (~0.75 s, 256 KiB of float32)
 
 
 @dataclass
@@ -61,7 +69,7 @@ def render(bank: VoiceBank, score: Score, tempo: float | None = None, block: int
            loops: int = 1, metronome: bool = False, count_in: bool = False,
            progress: Callable[[int, int], None] | None = None) -> Rendered:
     events, start, end = render_events(bank, score, tempo, block, loops, metronome, count_in)
-    mixer = Mixer(bank)
+    mixer = Mixer(bank, engine="numpy")
     total = max(end, mixer.end_of(events))
     step = int(PROGRESS_BLOCK_S * bank.rate) if progress else total
     out = np.zeros((total, 2), np.float32)
@@ -71,6 +79,49 @@ def render(bank: VoiceBank, score: Score, tempo: float | None = None, block: int
         if progress:
             progress(min(a + step, total), total)
     return Rendered(out, bank.rate, start)
+
+
+@dataclass
+class Written:
+    """What ``render_to_wav`` wrote."""
+
+    frames: int
+    rate: int
+    song_start: int
+    nbytes: int
+
+    @property
+    def seconds(self) -> float:
+        return self.frames / self.rate
+
+
+def render_to_wav(path: str | Path, bank: VoiceBank, score: Score, tempo: float | None = None,
+                  block: int | None = None, loops: int = 1, metronome: bool = False,
+                  count_in: bool = False,
+                  progress: Callable[[int, int], None] | None = None,
+                  gain: float = MASTER_GAIN, block_frames: int = STREAM_BLOCK) -> Written:
+    """``render`` then ``write_wav``, the same bytes, streamed: one block of
+    ``block_frames`` frames in memory at a time. ``path`` is replaced atomically."""
+    events, start, end = render_events(bank, score, tempo, block, loops, metronome, count_in)
+    mixer = Mixer(bank, engine="numpy")
+    total = max(end, mixer.end_of(events))
+    buf = np.zeros((block_frames, 2), np.float32)
+    with atomic_writer(path) as fh:
+        with wave.open(fh, "wb") as w:
+            w.setnchannels(2)
+            w.setsampwidth(2)
+            w.setframerate(int(bank.rate))
+            w.setnframes(total)  # known up front: the header is written once, never patched
+            e = 0
+            for a in range(0, total, block_frames):
+                part = buf[:min(block_frames, total - a)]
+                part[:] = 0.0
+                e = mixer.mix_into(part, a, events, e)
+                w.writeframesraw(pcm16(to_output(part, gain)).tobytes())
+                if progress:
+                    progress(min(a + block_frames, total), total)
+        nbytes = fh.tell()
+    return Written(total, bank.rate, start, nbytes)
 
 
 def to_output(audio: np.ndarray, gain: float = MASTER_GAIN, knee: float = KNEE) -> np.ndarray:

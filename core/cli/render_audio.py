@@ -51,7 +51,7 @@ class _Bar:
 
 def run(args: argparse.Namespace) -> int:
     from core.audio.mixer import VoiceBank
-    from core.audio.render import render, write_wav
+    from core.audio.render import render_to_wav
     from core.audio.schedule import Score
     from core.song.files import load_song
     from core.song.model import TEMPO_RANGE
@@ -78,11 +78,12 @@ def run(args: argparse.Namespace) -> int:
     expect_s = (song.blocks[block].length if block is not None else song.length_steps) \
         * loops * song.step_seconds(tempo)
     progress = _Bar() if sys.stderr.isatty() and expect_s > LONG_RENDER_S else None
-    rendered = render(bank, score, tempo, block, loops, args.metronome, args.count_in, progress)
     try:
-        nbytes = write_wav(args.output, rendered)
+        rendered = render_to_wav(args.output, bank, score, tempo, block, loops, args.metronome,
+                                 args.count_in, progress)
     except OSError as exc:
         raise AudioError(f"cannot write: {exc.strerror}", args.output) from None
+    nbytes = rendered.nbytes
     took = time.perf_counter() - t0
     print(f"{args.output}: {rendered.seconds:.2f} s of audio at {args.rate} Hz, "
           f"{nbytes / 1e6:.1f} MB, rendered in {took:.2f} s")
