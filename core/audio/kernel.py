@@ -13,12 +13,11 @@ out over ``choke_fade`` samples.
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 # The voice state is plain arrays (``core.audio.voices``), shared with the numpy mixer that
 # renders files without loading numba.
-from core.audio.voices import FADING, FREE, PLAYING, VoiceState  # noqa: E402,F401
+from core.audio.voices import FADING, FREE, PLAYING, VoiceState  # noqa: F401
 
 
 @njit(cache=True)

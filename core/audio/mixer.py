@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from core.audio.voices import VoiceState
 from core.audio.samples import Sound, load_sound
+from core.audio.voices import VoiceState
 from core.errors import AudioError
 
 MAX_VOICES = 32

@@ -62,7 +62,6 @@ def mix_block(out: np.ndarray, start: int, ev_onset: np.ndarray, ev_sound: np.nd
     event not yet started (the kernel's ``mix_block``, same arguments in a ``VoiceState``)."""
     n = out.shape[0]
     end = start + n
-    cap = st.state.shape[0]
     n_ev = ev_onset.shape[0]
     cur = start
     e = e0

@@ -10,11 +10,10 @@ the same samples as the live stream's numba kernel), so a file render never load
 """
 from __future__ import annotations
 
+import wave
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-
-import wave
 
 import numpy as np
 

@@ -112,5 +112,6 @@ def test_render_audio_cli_does_not_load_numba(tmp_path):
             f"rc = main(['render-audio', {str(ROOT / 'songs' / 'rock-beat.toml')!r}, '-o', "
             f"{str(tmp_path / 'o.wav')!r}]); "
             "assert rc == 0; assert 'numba' not in sys.modules, 'numba loaded'")
-    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       check=False)
     assert r.returncode == 0, r.stderr
