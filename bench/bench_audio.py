@@ -1,5 +1,7 @@
-"""Audio benchmarks: the mixing kernel's speed on a dense 32-voice song, and the whole
-process of ``drumtutor render-audio`` on a ~3-minute demo song.
+"""Audio benchmarks: the mixing kernel's speed (numba, live stream; numpy, files) on a dense
+32-voice song, and the whole process of ``drumtutor render-audio`` (time and peak memory,
+from ``/usr/bin/time -v`` when present, else ``getrusage``) on the rock demo repeated to
+25 s, 3 min and 30 min.
 
     .venv/bin/python bench/bench_audio.py
 """
@@ -47,6 +49,9 @@ def bench_kernel() -> None:
         t0 = time.perf_counter()
         out = mixer.render(ev)
         best = min(best, time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    Mixer(bank, engine="numpy").render(ev, block=32768)
+    np_s = time.perf_counter() - t0
     audio_s = len(out) / 44100
     # Count how full the voice array was, sampled along the song (block by block).
     mixer.reset()
@@ -59,11 +64,12 @@ def bench_kernel() -> None:
         blocks += 1
     print(f"mixing kernel, dense song: {len(ev)} strokes, {audio_s:.1f} s of stereo audio "
           f"in {best * 1000:.1f} ms = {audio_s / best:.0f}x real time "
-          f"(32 voices playing in {100 * full / blocks:.0f}% of 100 ms blocks)")
+          f"(32 voices playing in {100 * full / blocks:.0f}% of 100 ms blocks); "
+          f"numpy mixer (files): {np_s * 1000:.0f} ms = {audio_s / np_s:.0f}x real time")
 
 
 def long_demo(folder: Path, target_s: float = 180.0) -> Path:
-    """The rock demo, its blocks repeated to about three minutes."""
+    """The rock demo, its blocks repeated to about ``target_s`` seconds."""
     src = (ROOT / "songs" / "rock-beat.toml").read_text()
     head, sep, rest = src.partition("[[blocks]]")
     song, _ = load_song(ROOT / "songs" / "rock-beat.toml")
@@ -71,29 +77,48 @@ def long_demo(folder: Path, target_s: float = 180.0) -> Path:
     text = head.replace('kit = "../kits/default.toml"',
                         f'kit = "{(ROOT / "kits" / "default.toml").as_posix()}"')
     text += (sep + rest.rstrip() + "\n\n") * reps
-    path = folder / "rock-long.toml"
+    path = folder / f"rock-{target_s:.0f}s.toml"
     path.write_text(text)
     return path
+
+
+def timed_run(cmd: list[str], env: dict) -> tuple[float, float]:
+    """(wall seconds, peak RSS MiB) of one whole process."""
+    gnu_time = Path("/usr/bin/time")
+    if gnu_time.exists():
+        t0 = time.perf_counter()
+        r = subprocess.run([str(gnu_time), "-v", *cmd], check=True, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+        wall = time.perf_counter() - t0
+        kib = next(int(line.split(":")[1]) for line in r.stderr.splitlines()
+                   if "Maximum resident set size" in line)
+        return wall, kib / 1024
+    import resource
+
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env, cwd=ROOT)
+    wall = time.perf_counter() - t0
+    return wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 
 
 def bench_cli() -> None:
     exe = ROOT / ".venv" / "bin" / "drumtutor"
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "core.cli"]
+    env = dict(os.environ, DRUMTUTOR_AUDIO="null")
     with tempfile.TemporaryDirectory() as tmp:
-        song_path = long_demo(Path(tmp))
-        song, _ = load_song(song_path)
-        out = Path(tmp) / "out.wav"
-        times = []
-        env = dict(os.environ, DRUMTUTOR_AUDIO="null")
-        for _ in range(3):
-            t0 = time.perf_counter()
-            subprocess.run([*cmd, "render-audio", str(song_path), "-o", str(out)], check=True,
-                           stdout=subprocess.DEVNULL, env=env, cwd=ROOT)
-            times.append(time.perf_counter() - t0)
-        print(f"drumtutor render-audio (whole process), rock demo looped to "
-              f"{song.duration():.0f} s: best {min(times):.2f} s, median "
-              f"{sorted(times)[1]:.2f} s = {song.duration() / min(times):.0f}x real time "
-              f"({out.stat().st_size / 1e6:.1f} MB WAV)")
+        for target in (25.0, 180.0, 1800.0):
+            song_path = long_demo(Path(tmp), target)
+            song, _ = load_song(song_path)
+            out = Path(tmp) / "out.wav"
+            runs = [timed_run([*cmd, "render-audio", str(song_path), "-o", str(out)], env)
+                    for _ in range(3 if target < 1000 else 1)]
+            wall = sorted(w for w, _ in runs)
+            peak = max(m for _, m in runs)
+            print(f"drumtutor render-audio (whole process), rock demo repeated to "
+                  f"{song.duration():.0f} s: best {wall[0]:.2f} s, median "
+                  f"{wall[len(wall) // 2]:.2f} s = {song.duration() / wall[0]:.0f}x real time, "
+                  f"peak RSS {peak:.0f} MiB ({out.stat().st_size / 1e6:.1f} MB WAV)")
+            out.unlink()
 
 
 if __name__ == "__main__":

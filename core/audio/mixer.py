@@ -14,7 +14,21 @@ its x in the kit (H-Anim: +X is the drummer's left); a balance law keeps centre 
 both channels.
 
 Onsets are exact: a stroke at ``time`` seconds starts on sample ``round(time * rate)``
-(Python's ``round``, half to even).
+(Python's ``round``, half to even). A grace note (``Stroke.grace`` >= 1) keeps its main
+note's tick and its own earlier time: the event holds that ``lead`` (seconds), so a loop
+pass placed by ticks still puts it at tick x tick length - lead.
+
+Hi-hat states (``Stroke.hihat``): a stick hitpoint of a hi-hat sounds
+
+* ``closed``: the part's closed sound (its bow's levels), and chokes what rings open;
+* ``open``: the part's open sound (its edge's levels), ringing until a closed stroke or the
+  pedal chokes it;
+* ``half``: the open sound with a short envelope (full for ``HALF_HOLD_S``, then an
+  exponential decay of ``HALF_DECAY_S``, gone by ``HALF_END_S``): the sizzle of half-closed
+  cymbals. It chokes what rings open (the cymbals close on it) and is itself choked by the
+  next closed stroke.
+
+A stroke without a state sounds as its hitpoint always did (bow closed, edge open).
 """
 from __future__ import annotations
 
@@ -38,6 +52,10 @@ PAN_HALF_WIDTH_M = 0.6  # a hitpoint this far to one side is panned fully (times
 CHOKED_BY_SIBLINGS: dict[str, frozenset[str]] = {
     "hihat": frozenset({"edge", "open"}),
 }
+HIHAT_STATES = ("open", "half", "closed")
+HALF_HOLD_S = 0.045
+HALF_DECAY_S = 0.06
+HALF_END_S = 0.35
 
 
 @dataclass(frozen=True)
@@ -61,6 +79,7 @@ class HitpointVoice:
     group: int = -1
     off_by: int = -1
     ignore_solo: bool = False  # the metronome keeps clicking when a row is soloed
+    row: str | None = None  # the row whose volume/mute/solo it follows (None: its own)
 
 
 def onsets_for(times: np.ndarray, rate: int) -> np.ndarray:
@@ -81,25 +100,26 @@ class Events:
     off_by: np.ndarray
     time: np.ndarray
     tick: np.ndarray
+    lead: np.ndarray  # seconds before its tick (a grace note); 0 for every other event
 
     @classmethod
     def empty(cls) -> Events:
         return cls(np.zeros(0, np.int64), np.zeros(0, np.int32), np.zeros(0, np.float32),
                    np.zeros(0, np.float32), np.zeros(0, np.int32), np.zeros(0, np.int32),
-                   np.zeros(0, np.float64), np.zeros(0, np.int64))
+                   np.zeros(0, np.float64), np.zeros(0, np.int64), np.zeros(0, np.float64))
 
     @classmethod
-    def build(cls, rate: int, rows: Sequence[tuple[float, int, float, float, int, int, int]]
-              ) -> Events:
-        """From rows (time, sound, gain_l, gain_r, group, off_by, tick)."""
+    def build(cls, rate: int, rows: Sequence[tuple]) -> Events:
+        """From rows (time, sound, gain_l, gain_r, group, off_by, tick[, lead])."""
         if not rows:
             return cls.empty()
         a = list(zip(*rows))
         time = np.asarray(a[0], np.float64)
+        lead = np.asarray(a[7], np.float64) if len(a) > 7 else np.zeros(len(time), np.float64)
         ev = cls(onsets_for(time, rate), np.asarray(a[1], np.int32),
                  np.asarray(a[2], np.float32), np.asarray(a[3], np.float32),
                  np.asarray(a[4], np.int32), np.asarray(a[5], np.int32), time,
-                 np.asarray(a[6], np.int64))
+                 np.asarray(a[6], np.int64), lead)
         return ev.sorted()
 
     def __len__(self) -> int:
@@ -118,12 +138,15 @@ class Events:
         return ev
 
     def at_ticks(self, ticks: np.ndarray, tick_s: float, rate: int) -> Events:
-        """The events placed at ``ticks``: time = tick x tick_s, onset rounded from it."""
+        """The events placed at ``ticks``: time = tick x tick_s (less a grace note's lead),
+        onset rounded from it."""
         ev = self.take(np.arange(len(self)))
         ev.tick = np.asarray(ticks, np.int64)
         ev.time = ev.tick * tick_s
+        if ev.lead.any():
+            ev.time = ev.time - ev.lead
         ev.onset = onsets_for(ev.time, rate)
-        return ev
+        return ev.sorted() if ev.lead.any() else ev
 
     @staticmethod
     def concat(parts: Iterable[Events]) -> Events:
@@ -143,6 +166,7 @@ class VoiceBank:
     voices: dict[str, HitpointVoice] = field(default_factory=dict)
     errors: list[AudioError] = field(default_factory=list)
     groups: dict[str, int] = field(default_factory=dict)
+    _derived: dict[str, int] = field(default_factory=dict)
     _packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     # --- building -----------------------------------------------------------------------
@@ -195,7 +219,63 @@ class VoiceBank:
                 volume=float(getattr(row, "volume", 1.0)) if row is not None else 1.0,
                 mute=bool(getattr(row, "mute", False)), solo=bool(getattr(row, "solo", False)),
                 pan=pan, group=group, off_by=off_by)
+        for part in {ref.part.id: ref.part for ref in kit.hitpoints()}.values():
+            if getattr(getattr(part, "spec", None), "role", None) == "hihat":
+                bank._add_hihat_states(part)
         return bank
+
+    def _add_hihat_states(self, part: Any) -> None:
+        """The voices ``HID#open``, ``HID#half``, ``HID#closed`` of each stick hitpoint of a
+        hi-hat part: they reuse the part's own open and closed sounds (see the module's
+        doc) and follow the hitpoint's row and force."""
+        from core.kit.catalog import STICK_KINDS
+
+        choked = CHOKED_BY_SIBLINGS["hihat"]
+        own = {hp.name: self.voices.get(f"{part.id}/{hp.name}") for hp in part.hitpoints}
+        own = {n: v for n, v in own.items() if v is not None and v.layers}
+        open_src = next((v for n, v in own.items() if n in choked), None)
+        closed_src = next((v for n, v in own.items() if n not in choked
+                           and part.hitpoint(n).kind in STICK_KINDS), None)
+        closer = self.group_id(f"{part.id}:closes")
+        for hp in part.hitpoints:
+            hv = own.get(hp.name)
+            if hv is None or hp.kind not in STICK_KINDS:
+                continue
+            opened = (open_src or hv).layers
+            half = tuple(Layer(ly.vmin, ly.vmax, self._half_open(ly.sound)) for ly in opened)
+            for state, layers, group, off_by in (
+                    ("open", opened, -1, closer), ("half", half, closer, closer),
+                    ("closed", (closed_src or hv).layers, closer, -1)):
+                self.voices[f"{hv.hitpoint}#{state}"] = HitpointVoice(
+                    f"{hv.hitpoint}#{state}", layers, force=hv.force, volume=hv.volume,
+                    mute=hv.mute, solo=hv.solo, pan=hv.pan, group=group, off_by=off_by,
+                    row=hv.hitpoint)
+
+    def _half_open(self, sound: int) -> int:
+        """A half-open version of bank sound ``sound`` (made once per sound)."""
+        key = f"half:{sound}"
+        if key in self._derived:
+            return self._derived[key]
+        src = self.sounds[sound]
+        n = min(src.frames, int(round(HALF_END_S * self.rate)))
+        t = np.arange(n) / self.rate
+        env = np.exp(-np.maximum(t - HALF_HOLD_S, 0.0) / HALF_DECAY_S)
+        if n == round(HALF_END_S * self.rate):  # cut short: the last 5 ms fade to zero
+            ramp = max(1, int(0.005 * self.rate))
+            env[-ramp:] *= np.linspace(1.0, 0.0, ramp)
+        data = np.ascontiguousarray(src.data[:n] * env[:, None].astype(np.float32), np.float32)
+        data.flags.writeable = False
+        idx = self.add_sound(Sound(src.path, src.rate, data))
+        self._derived[key] = idx
+        return idx
+
+    def voice_for(self, hitpoint: str, hihat: str | None = None) -> str:
+        """The voice a stroke on ``hitpoint`` plays: its hi-hat state's when it has one."""
+        if hihat:
+            key = f"{hitpoint}#{hihat}"
+            if key in self.voices:
+                return key
+        return hitpoint
 
     def _mute_groups(self, part: Any, hp: Any) -> tuple[int, int]:
         role = getattr(getattr(part, "spec", None), "role", None)
@@ -213,20 +293,23 @@ class VoiceBank:
         for hid, hv in self.voices.items():
             if hv.ignore_solo:
                 continue
-            row = rows.get(hid)
+            row = rows.get(hv.row or hid)
             hv.volume = float(getattr(row, "volume", 1.0)) if row is not None else 1.0
             hv.mute = bool(getattr(row, "mute", False))
             hv.solo = bool(getattr(row, "solo", False))
 
     def set_row(self, hitpoint: str, *, volume: float | None = None, mute: bool | None = None,
                 solo: bool | None = None) -> None:
-        hv = self.voices[hitpoint]
-        if volume is not None:
-            hv.volume = float(volume)
-        if mute is not None:
-            hv.mute = bool(mute)
-        if solo is not None:
-            hv.solo = bool(solo)
+        self.voices[hitpoint]  # KeyError for a hitpoint the bank does not hold
+        for hid, hv in self.voices.items():
+            if hid != hitpoint and hv.row != hitpoint:
+                continue
+            if volume is not None:
+                hv.volume = float(volume)
+            if mute is not None:
+                hv.mute = bool(mute)
+            if solo is not None:
+                hv.solo = bool(solo)
 
     # --- queries ------------------------------------------------------------------------
     def audible(self, hitpoint: str) -> bool:
@@ -268,7 +351,7 @@ class VoiceBank:
         ``.velocity``). ``tick_s``: the tick's length, to number each stroke's tick."""
         rows = []
         for s in strokes:
-            hid = s.hitpoint
+            hid = self.voice_for(s.hitpoint, getattr(s, "hihat", None))
             if not self.audible(hid):
                 continue
             layer = self.layer_for(hid, int(s.velocity))
@@ -281,7 +364,10 @@ class VoiceBank:
             tick = getattr(s, "tick", None)
             if tick is None:
                 tick = round(float(s.time) / tick_s) if tick_s else -1
-            rows.append((float(s.time), layer.sound, gl, gr, hv.group, hv.off_by, tick))
+            lead = 0.0
+            if getattr(s, "grace", 0) and tick_s and tick >= 0:
+                lead = tick * tick_s - float(s.time)  # how long before its main note
+            rows.append((float(s.time), layer.sound, gl, gr, hv.group, hv.off_by, tick, lead))
         return Events.build(self.rate, rows)
 
 
