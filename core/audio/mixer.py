@@ -257,7 +257,7 @@ class VoiceBank:
         if key in self._derived:
             return self._derived[key]
         src = self.sounds[sound]
-        n = min(src.frames, int(round(HALF_END_S * self.rate)))
+        n = min(src.frames, round(HALF_END_S * self.rate))
         t = np.arange(n) / self.rate
         env = np.exp(-np.maximum(t - HALF_HOLD_S, 0.0) / HALF_DECAY_S)
         if n == round(HALF_END_S * self.rate):  # cut short: the last 5 ms fade to zero
