@@ -36,7 +36,7 @@ from numba import njit
 from core.ik import fk
 from core.kit.model import Kit
 from core.motion.rig import SHOULDER_TO_TIP_CONTACT, DrummerRig
-from core.render.pedals import pedal_shape
+from core.motion.pedals import pedal_shape
 
 CAPSULE, CYLINDER = 0, 1
 # The arms' and sticks' radii are those clearance.RADII keeps apart, so a "crossing" means
