@@ -82,9 +82,11 @@ class DrumtutorApp(App):
     ]
 
     def __init__(self, doc: Document, transport=None, graphics: str = "halfblock",
-                 untitled_path: Path | None = None, notices: list[str] | None = None) -> None:
+                 untitled_path: Path | None = None, notices: list[str] | None = None,
+                 figure=None) -> None:
         super().__init__()
         self.doc = doc
+        self.figure = figure  # core.motion.figure.Figure (--drummer), None: the default
         self.transport = transport
         self.graphics = graphics
         self.untitled_path = untitled_path or paths.SONGS_DIR / "untitled.toml"
@@ -116,7 +118,7 @@ class DrumtutorApp(App):
                     yield Static(SONG_KEYS, classes="keys")
                 yield KitEditor(id="kit-editor")
             if self.graphics != "none":
-                yield ViewPane(self._pose_at, id="view")
+                yield ViewPane(self._pose_at, id="view", figure=self.figure)
         yield Static(id="status")
         yield Footer()
 
@@ -139,7 +141,8 @@ class DrumtutorApp(App):
         want_view = self.view is not None
         self.deriver = Deriver(self._post("sticking"),
                                self._post("performance") if want_view else None,
-                               self._post("error"), after=self._update_transport)
+                               self._post("error"), after=self._update_transport,
+                               figure=self.figure)
         self._derive()
         if want_view:
             self.call_after_refresh(self._start_view)

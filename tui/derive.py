@@ -33,8 +33,10 @@ class Deriver:
     def __init__(self, on_sticking: Callable[[int, list], None],
                  on_performance: Callable[[int, Any], None] | None = None,
                  on_error: Callable[[int, BaseException], None] | None = None,
-                 after: Callable[[Job], None] | None = None, debounce_s: float = 0.12) -> None:
+                 after: Callable[[Job], None] | None = None, debounce_s: float = 0.12,
+                 figure: Any | None = None) -> None:
         self.on_sticking = on_sticking
+        self.figure = figure  # which humanoid plays (core.motion.figure); None: default
         self.on_performance = on_performance
         self.on_error = on_error
         self.after = after  # extra work per job (the transport's new events)
@@ -89,7 +91,8 @@ class Deriver:
                 if self.on_performance is not None and not self._superseded():
                     from core.motion.performance import Performance
 
-                    self.on_performance(job.revision, Performance.build(job.kit, job.song))
+                    self.on_performance(job.revision, Performance.build(job.kit, job.song,
+                                                                        figure=self.figure))
             except Exception as exc:  # noqa: BLE001 - shown in the status line, thread lives on
                 if self.on_error is not None:
                     self.on_error(job.revision, exc)

@@ -26,9 +26,10 @@ class ViewPane(Widget):
     ViewPane { width: 1fr; height: 1fr; min-width: 20; }
     """
 
-    def __init__(self, pose_at: PoseSource, **kwargs) -> None:
+    def __init__(self, pose_at: PoseSource, figure=None, **kwargs) -> None:
         super().__init__(**kwargs)
         self.pose_at = pose_at
+        self.figure = figure  # core.motion.figure.Figure (--drummer), None: the default
         self.strips: list[Strip] = []
         self.frame_time: float | None = None
         self.frames = 0
@@ -46,7 +47,8 @@ class ViewPane(Widget):
                                      on_frame=self._on_frame)
         self.worker.start()
         self.worker.set_kit(kit)
-        self.worker.do(lambda vp: vp.set_drummer(load_drummer()))
+        humanoid = self.figure.humanoid if self.figure is not None else None
+        self.worker.do(lambda vp: vp.set_drummer(humanoid or load_drummer()))
 
     def _pose(self, t: float):
         return self.pose_at(t)

@@ -31,6 +31,12 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="how the 3D view is drawn in the terminal (default: detect)",
     )
+    parser.add_argument(
+        "--drummer",
+        metavar="FILE.wrl",
+        default=None,
+        help="an H-Anim humanoid to play instead of the default drummer",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -49,12 +55,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _positional_words(argv: list[str]) -> list[str]:
-    """The words that are not options nor the value of ``--graphics``."""
+    """The words that are not options nor the value of ``--graphics`` / ``--drummer``."""
     out, skip = [], False
     for a in argv:
         if skip:
             skip = False
-        elif a == "--graphics":
+        elif a in ("--graphics", "--drummer"):
             skip = True
         elif not a.startswith("-"):
             out.append(a)
@@ -81,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command is None:
             from core.cli.app import run_app
 
-            return run_app(args.path, args.graphics)
+            return run_app(args.path, args.graphics, args.drummer)
         return int(args.func(args) or 0)
     except DrumtutorError as exc:
         print(f"drumtutor: {exc}", file=sys.stderr)

@@ -11,10 +11,15 @@ from pathlib import Path
 from core import paths
 
 
-def run_app(path: str | None, graphics: str | None) -> int:
+def run_app(path: str | None, graphics: str | None, drummer: str | None = None) -> int:
     from core.loading import file_kind, open_song_or_kit
     from core.song.files import MissingKit
 
+    figure = None
+    if drummer:  # a bad figure is refused before anything else opens
+        from core.motion.figure import figure_or_error
+
+        figure = figure_or_error(drummer)
     source = Path(path) if path else paths.DEFAULT_SONG
     tty = sys.stdout.isatty() and sys.stdin.isatty()
     try:
@@ -48,7 +53,7 @@ def run_app(path: str | None, graphics: str | None) -> int:
         notices.append(f"no sound: {exc}")
         transport = None
     app = DrumtutorApp(Document(kit, song, song_path), transport, graphics or "halfblock",
-                       notices=notices)
+                       notices=notices, figure=figure)
     try:
         app.run()
     finally:

@@ -12,6 +12,8 @@ def register(sub) -> None:
     p.add_argument("--tempo", type=float, help="play at this tempo (BPM)")
     p.add_argument("--kit", help="play on this kit instead of the song's")
     p.add_argument("--planner", choices=["natural", "thesis"], help="hand planner")
+    p.add_argument("--drummer", metavar="FILE.wrl",
+                   help="an H-Anim humanoid to play instead of the default drummer")
     p.set_defaults(func=run)
 
 
@@ -27,7 +29,14 @@ def run(args) -> int:
     tempo = args.tempo or song.tempo
     if not 1 <= tempo <= 200:
         raise SongError("tempo must be 1..200 BPM", args.song, "--tempo")
-    perf = build(kit, song, tempo, args.planner)
+    if args.drummer:
+        from core.motion.figure import figure_or_error
+        from core.motion.performance import Performance
+
+        perf = Performance.build(kit, song, tempo, args.planner,
+                                 figure=figure_or_error(args.drummer))
+    else:
+        perf = build(kit, song, tempo, args.planner)
     checks, summary = check_performance(perf)
     if args.json:
         print(json.dumps(to_json(checks, summary), indent=1))

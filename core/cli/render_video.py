@@ -23,6 +23,8 @@ def register(subparsers) -> None:
     p.add_argument("--seconds", type=float, default=None,
                    help="length to render (default: the whole song)")
     p.add_argument("--msaa", type=int, default=0, metavar="N", help="anti-aliasing samples (0)")
+    p.add_argument("--drummer", metavar="FILE.wrl",
+                   help="an H-Anim humanoid to play instead of the default drummer")
     p.set_defaults(func=run)
 
 
@@ -49,11 +51,17 @@ def run(args: argparse.Namespace) -> int:
     from core.timeline import length_seconds
 
     seconds = args.seconds if args.seconds is not None else length_seconds(subject.song)
-    humanoid = load_drummer(lambda m: print(f"drumtutor: {m}", file=sys.stderr))
-    pose_at = pose_source(subject.kit, subject.song, humanoid)
+    figure = None
+    if args.drummer:
+        from core.motion.figure import figure_or_error
+
+        figure = figure_or_error(args.drummer)
+    humanoid = (figure.humanoid if figure else
+                load_drummer(lambda m: print(f"drumtutor: {m}", file=sys.stderr)))
+    pose_at = pose_source(subject.kit, subject.song, humanoid, figure=figure)
     view = KitView(width, height, samples=max(0, args.msaa))
     try:
-        view.set_kit(subject.kit)
+        view.set_kit(figure.fit_kit(subject.kit) if figure else subject.kit)
         if humanoid is not None:
             view.set_drummer(humanoid)
         camera = view.preset(args.camera, pose_at(0.0))

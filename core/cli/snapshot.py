@@ -29,6 +29,8 @@ def register(subparsers) -> None:
     p.add_argument("--markers", action="store_true", help="show the hitpoints")
     p.add_argument("--select", metavar="PART", help="highlight a part, as the kit editor does")
     p.add_argument("--no-drummer", action="store_true", help="draw the kit alone")
+    p.add_argument("--drummer", metavar="FILE.wrl",
+                   help="an H-Anim humanoid to play instead of the default drummer")
     p.add_argument("--msaa", type=int, default=4, metavar="N",
                    help="multisample anti-aliasing samples, 0 to turn off (4)")
     p.add_argument("--textures", action="store_true", help="simple procedural textures")
@@ -54,11 +56,17 @@ def run(args: argparse.Namespace) -> int:
     subject = load_subject(args.source)
     if args.select and subject.kit.find(args.select) is None:
         raise DrumtutorError(f"--select: no part {args.select!r} in the kit", args.source)
-    humanoid = None if args.no_drummer else load_drummer(lambda m: print(f"drumtutor: {m}", file=sys.stderr))
-    pose = pose_source(subject.kit, subject.song, humanoid)(args.at)
+    figure = None
+    if args.drummer and not args.no_drummer:
+        from core.motion.figure import figure_or_error
+
+        figure = figure_or_error(args.drummer)
+    humanoid = (None if args.no_drummer else figure.humanoid if figure else
+                load_drummer(lambda m: print(f"drumtutor: {m}", file=sys.stderr)))
+    pose = pose_source(subject.kit, subject.song, humanoid, figure=figure)(args.at)
     view = KitView(width, height, samples=max(0, args.msaa), textures=args.textures)
     try:
-        view.set_kit(subject.kit)
+        view.set_kit(figure.fit_kit(subject.kit) if figure else subject.kit)
         if humanoid is not None:
             view.set_drummer(humanoid)
         view.show_markers = args.markers

@@ -5,6 +5,11 @@ Real humanoid files have 70-90 joints, limits and Inline bodies; the shared test
 the whole spine, face, feet and fingers; limits on every joint; one Inline box body per
 segment) so the reader and the IK can be exercised on the large case.  The joint centres
 follow the default drummer's proportions, the extra joints interpolated between them.
+
+Variants for "any humanoid plays" (``core.hanim.drumming``): ``height`` scales the whole
+figure (1.75 m by default), ``limits=False`` leaves every joint without limits (as most
+files found in the wild), ``face`` / ``fingers`` drop those joints (87 / 56 / 49 joints)
+and ``omit`` drops the named joints with everything below them (a figure without arms).
 """
 from __future__ import annotations
 
@@ -30,8 +35,28 @@ def _vec(v: np.ndarray) -> str:
     return " ".join(_fmt(float(x)) for x in v)
 
 
-def skeleton() -> list[tuple[str, str | None, np.ndarray]]:
-    """(name, parent, centre) for every joint, parents first."""
+HEIGHT = 1.75
+
+
+def skeleton(height: float = HEIGHT, face: bool = True, fingers: bool = True,
+             omit: tuple[str, ...] = ()) -> list[tuple[str, str | None, np.ndarray]]:
+    """(name, parent, centre) for every joint, parents first; see the module docstring."""
+    out = _skeleton()
+    gone = set(omit)
+    if not face:
+        gone.update(FACE)
+    if not fingers:
+        gone.update(n for n, _, _ in out if any(f in n for f in FINGERS))
+    kept = []
+    for name, parent, c in out:
+        if name in gone or parent in gone:
+            gone.add(name)
+            continue
+        kept.append((name, parent, c * (height / HEIGHT)))
+    return kept
+
+
+def _skeleton() -> list[tuple[str, str | None, np.ndarray]]:
     j: list[tuple[str, str | None, np.ndarray]] = []
 
     def add(name: str, parent: str | None, c: tuple[float, float, float]) -> None:
@@ -83,9 +108,10 @@ def _box_text(lo: np.ndarray, hi: np.ndarray) -> str:
             f"coord Coordinate {{ point [ {p} ] }}\n    coordIndex [ {faces} ] }} }}\n")
 
 
-def full_humanoid_files() -> dict[str, str]:
+def full_humanoid_files(height: float = HEIGHT, limits: bool = True, face: bool = True,
+                        fingers: bool = True, omit: tuple[str, ...] = ()) -> dict[str, str]:
     """Relative path -> text of the synthetic humanoid (``full.wrl`` + segment files)."""
-    joints = skeleton()
+    joints = skeleton(height, face, fingers, omit)
     kids: dict[str | None, list[tuple[str, str | None, np.ndarray]]] = {}
     for j in joints:
         kids.setdefault(j[1], []).append(j)
@@ -114,7 +140,7 @@ def full_humanoid_files() -> dict[str, str]:
         seg = f"{name}_body"
         files[f"segments/{seg}.wrl"] = _box_text(lo, hi)
         out.append(f'{ind}DEF hanim_{name} Joint {{ name "{name}" center {_vec(c)}')
-        if name != "HumanoidRoot":
+        if name != "HumanoidRoot" and limits:
             out.append(f"{ind}  llimit [ -1 -0.5 -0.5 ] ulimit [ 1 0.5 0.5 ] "
                        "stiffness [ 0.2 0.5 0.3 ]")
         out.append(f'{ind}  children [ Segment {{ name "{seg}" mass 1 children [ '
@@ -131,10 +157,11 @@ def full_humanoid_files() -> dict[str, str]:
     return files
 
 
-def write_full_humanoid(out_dir: str | Path) -> Path:
-    """Write the synthetic humanoid under ``out_dir``; returns the main file's path."""
+def write_full_humanoid(out_dir: str | Path, **variant) -> Path:
+    """Write the synthetic humanoid under ``out_dir``; returns the main file's path.
+    ``variant``: the keyword arguments of ``full_humanoid_files``."""
     out = Path(out_dir)
-    for rel, text in full_humanoid_files().items():
+    for rel, text in full_humanoid_files(**variant).items():
         p = out / rel
         p.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(p, text)

@@ -29,9 +29,15 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
     stroke chokes it — as the sound does.
     """
     j = rig.skel.index(f"{SIDE_PREFIX[foot]}_ankle")
-    a0 = rig.seated[j].copy()  # resting on the board in its up position
-    pressed = a0.copy()
-    pressed[0] = rig.foot_press.get(foot, a0[0])
+    # The ankle alone, or (a fitted figure's foot, core.motion.figure.press_legs) the
+    # ankle first, then knee and hip: rows of (n, 3) angles either way.
+    joints, leg = rig.foot_press_leg.get(foot, (np.array([j]), None))
+    a0 = rig.seated[joints].copy()  # resting on the board in its up position
+    if leg is None:
+        pressed = a0.copy()
+        pressed[0, 0] = rig.foot_press.get(foot, a0[0, 0])
+    else:
+        pressed = leg.copy()
     lo = rig.skel.llimit[j, 0]
     step32 = 60.0 / tempo / 8.0
     home = pressed if hihat_strokes is not None else a0
@@ -46,7 +52,7 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
 
     def lifted(amount):
         a = a0.copy()
-        a[0] = max(lo, a0[0] - amount)
+        a[0, 0] = max(lo, a0[0, 0] - amount)
         return a
 
     events: list[tuple[float, str, int, Stroke | None]] = []
@@ -88,6 +94,6 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
         prev = t
     if keys[-1][0] < length:
         add(length, keys[-1][1], EASE_SMOOTH)
-    return ArmTrack(foot, np.array([j]), np.array([k[0] for k in keys]),
-                    np.stack([k[1][None] for k in keys]),
+    return ArmTrack(foot, np.asarray(joints), np.array([k[0] for k in keys]),
+                    np.stack([k[1] for k in keys]),
                     np.array([k[2] for k in keys[1:]], np.int8), impacts)

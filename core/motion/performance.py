@@ -43,10 +43,11 @@ class Performance:
 
     @classmethod
     def build(cls, kit: Kit, song: Song, tempo: float | None = None, planner: str | None = None,
-              block: int | None = None, loops: int = 1, rig: DrummerRig | None = None
-              ) -> Performance:
+              block: int | None = None, loops: int = 1, rig: DrummerRig | None = None,
+              figure=None) -> Performance:
+        """``figure``: which humanoid plays (core.motion.figure; None: the default)."""
         tempo = float(tempo or song.tempo)
-        rig = rig or DrummerRig.for_kit(kit)
+        rig = rig or DrummerRig.for_kit(kit, figure)
         ap = ArmPlanner(rig, kit)
         ss = planned_strokes(kit, song, tempo, block, loops, planner, reach=ap.reach())
         length = length_seconds(song, tempo, block, loops)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
@@ -25,10 +24,11 @@ ARM_BASE = "shoulder"  # the collarbone stays put: free it and the IK shrugs the
 LEAN = {D.LOWER_SPINE: math.radians(8.0), D.MID_SPINE: math.radians(4.0)}  # forward flexion
 
 
-@lru_cache(maxsize=2)
 def _drummer_skeleton() -> tuple[object, Skeleton]:
-    h = D.load_default_drummer()
-    return h, Skeleton.from_humanoid(h)
+    from core.motion.figure import default_figure
+
+    f = default_figure()
+    return f.humanoid, f.skel
 
 
 @dataclass
@@ -50,17 +50,24 @@ class DrummerRig:
     head_joints: tuple[int, int]  # (neck, skull) joint indices that turn the head
     foot_press: dict[str, float]  # "RF"/"LF" -> ankle X angle with the pedal pressed
     _solvers: dict = field(default_factory=dict)
+    figure: object = None  # core.motion.figure.Figure: which humanoid plays
+    # Foot -> (joints, pressed angles) where the leg helps the ankle press (figure.py).
+    foot_press_leg: dict = field(default_factory=dict)
 
     @classmethod
-    def for_kit(cls, kit: Kit) -> DrummerRig:
-        humanoid, skel = _drummer_skeleton()
+    def for_kit(cls, kit: Kit, figure=None) -> DrummerRig:
+        """The rig of ``figure`` (core.motion.figure.Figure; None: the default drummer)."""
+        from core.motion.figure import default_figure
+
+        figure = figure or default_figure()
+        humanoid, skel = figure.humanoid, figure.skel
+        throne_height, throne_position = figure.throne(kit)
         feet = _pedal_points(kit)
         # The feet rest on the pedal boards in their *up* position; a stroke presses the
         # board down to the pedal's hitpoint (heel-down technique).
         up = {f: None if p is None else p + np.array([0.0, PEDAL_TRAVEL, 0.0])
               for f, p in feet.items()}
-        sp = seat(skel, kit.throne_height, up["RF"], up["LF"],
-                  np.asarray(kit.throne_position, float))
+        sp = seat(skel, throne_height, up["RF"], up["LF"], throne_position)
         pose = sp.angles.copy()
         # Drummers sit leaning slightly forward: it brings the shoulders over the kit.
         for name, lean in LEAN.items():
@@ -78,8 +85,13 @@ class DrummerRig:
             solver = FrameSolver(skel, [chain], [axis], [DIRECTION_WEIGHT], root=sp.root)
             arms[side] = Arm(side, chain, axis, solver)
         rig = cls(humanoid, skel, sp.root, pose, arms, feet,
-                  (skel.index(D.NECK), skel.index(D.HEAD)), {})
+                  (skel.index(D.NECK), skel.index(D.HEAD)), {}, figure=figure)
         rig.foot_press = {f: rig._press_angle(f, p) for f, p in feet.items() if p is not None}
+        from core.motion.figure import press_legs
+
+        rig.foot_press_leg = press_legs(rig)  # fitted figures only: see figure.press_legs
+        for f, (_, leg) in rig.foot_press_leg.items():
+            rig.foot_press[f] = float(leg[0, 0])  # the ankle's share: pedal and hi-hat follow it
         rig.seated = rig._with_rest_arms(pose)
         for arm in rig.arms.values():
             arm.solver = FrameSolver(skel, [arm.chain], [arm.axis], [DIRECTION_WEIGHT],
