@@ -18,6 +18,8 @@ def register(sub) -> None:
                    help="exit 1 on a breach: a collision deeper than 5 mm, a tip stroke's "
                         "hand not above its surface, an in-air tip speed over 15 m/s, a "
                         "joint-limit violation or an unreachable stroke")
+    p.add_argument("--drummer", metavar="FILE.wrl",
+                   help="an H-Anim humanoid to play instead of the default drummer")
     p.set_defaults(func=run)
 
 
@@ -37,7 +39,12 @@ def run(args) -> int:
     tempo = args.tempo or song.tempo
     if not 1 <= tempo <= 200:
         raise SongError("tempo must be 1..200 BPM", args.song, "--tempo")
-    perf = Performance.build(kit, song, tempo, args.planner)
+    figure = None
+    if args.drummer:
+        from core.motion.figure import figure_or_error
+
+        figure = figure_or_error(args.drummer)
+    perf = Performance.build(kit, song, tempo, args.planner, figure=figure)
     checks, summary = check_performance(perf)
     failed = bool(summary["breaches"]) and args.strict
     if args.json:
