@@ -29,10 +29,12 @@ from core.song.files import save_song
 from tui.derive import Deriver, Job
 from tui.keys import SONG_KEYS
 from tui.kit_editor import KitEditor, KitTree
+from tui.partial_update import install as _install_partial_update
 from tui.song_grid import SongGrid
 from tui.view_pane import ViewPane
 
 PLAY_FPS = 24
+_install_partial_update()  # partial screen updates cropped to what changed
 CAMERAS = ("front", "drummer", "left", "right", "top")
 # The view that shows both hands and the kit best (the README's picture).
 DEFAULT_ORBIT = (math.radians(-35.0), math.radians(20.0))
@@ -434,12 +436,7 @@ class DrumtutorApp(App):
         if at != self._play_step:
             was_playing = self._play_step is not None
             self._play_step = at
-            grid = self.grid
-            if at is not None and at[0] != grid.block:
-                grid.block = at[0]  # follow the music, as trackers do
-                grid._rebuild_sticking()
-            grid.play_at = at
-            grid.refresh(layout=True)
+            self.grid.set_play_at(at)  # repaints the playhead's columns only
             if was_playing != (at is not None):
                 self.refresh_header()
         if at is not None:

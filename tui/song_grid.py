@@ -10,9 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
 from textual.binding import Binding
+from textual.geometry import Region
+from textual.strip import Strip
 from textual.widget import Widget
 
 from core.document import (
@@ -116,6 +119,13 @@ class SongGrid(Widget, can_focus=True):
         self._hid: str | None = None  # the cursor's row, kept when rows come and go
         self.sticking: Sticking | None = None
         self.play_at: tuple[int, int] | None = None  # (block, step) being heard
+        # Drawing (link-friendly): ``render()`` builds the grid without the playhead; its
+        # lines are cached as strips and the playhead is laid over one column in
+        # ``render_line``, so a moving playhead repaints 1-cell regions, not the grid.
+        self._cell_lines: list[tuple[int, int]] = []  # (line, x of step 0) of each cell row
+        self._per_beat = STEPS_PER_QUARTER
+        self._stale = True
+        self._playhead_only = False
 
     # ---- state kept valid across edits -----------------------------------------------
     @property
@@ -313,20 +323,21 @@ class SongGrid(Widget, can_focus=True):
         per_beat = STEPS_PER_QUARTER * 4 // song.meter.denominator
         width = max([len(h) for h in hids] + [8])
         cursor_hid = self.cursor_hid()
-        playing = self.play_at[1] if self.play_at and self.play_at[0] == self.block else None
         out = Text(no_wrap=True, overflow="crop")
+        self._cell_lines = []
+        self._per_beat = per_beat
 
         out.append(f"block {self.block + 1}/{len(song.blocks)}", Style(bold=True))
         out.append(f"  {block.length} × 1/32   velocity {self.velocity} "
                    f"{velocity_char(self.velocity)}   offset {_offset_text(self.note_offset)}\n")
 
         def cells(draw) -> None:
+            plain = out.plain
+            self._cell_lines.append((plain.count("\n"), len(plain) - plain.rfind("\n") - 1))
             for s in range(block.length):
                 if s and s % per_beat == 0:
                     out.append("│", _SEPARATOR)
                 text, style = draw(s)
-                if s == playing:
-                    style = style + _PLAYING
                 out.append(text, style)
             out.append("\n")
 
@@ -362,6 +373,60 @@ class SongGrid(Widget, can_focus=True):
                                           _STALE if stale else _STICK.get(marks.get(s, ""), _LABEL)))
         out.append(self._cursor_line(block, cursor_hid, per_beat), _LABEL)
         return out
+
+    # ---- the playhead, drawn over the cached lines ---------------------------------------
+    def set_play_at(self, at: tuple[int, int] | None) -> None:
+        """Move the playhead: only its old and new columns are repainted (unless the
+        block changes, which redraws the grid)."""
+        if at == self.play_at:
+            return
+        old, self.play_at = self.play_at, at
+        if at is not None and at[0] != self.block:
+            self.block = at[0]  # follow the music, as trackers do
+            self._rebuild_sticking()
+            self.refresh(layout=True)
+            return
+        regions = [r for r in (self._playhead_region(old), self._playhead_region(at)) if r]
+        if regions:
+            self._playhead_only = True
+            try:
+                self.refresh(*regions)
+            finally:
+                self._playhead_only = False
+
+    def _playhead_x(self, at: tuple[int, int] | None) -> int | None:
+        if at is None or at[0] != self.block or not self._cell_lines:
+            return None
+        return self._cell_lines[0][1] + at[1] + at[1] // self._per_beat
+
+    def _playhead_region(self, at: tuple[int, int] | None) -> Region | None:
+        x = self._playhead_x(at)
+        if x is None:
+            return None
+        top, bottom = self._cell_lines[0][0], self._cell_lines[-1][0]
+        return Region(x, top, 1, bottom - top + 1)
+
+    def _set_dirty(self, *regions: Region) -> None:
+        # Any repaint but the playhead's own rebuilds the cached lines on the next draw.
+        if not (regions and self._playhead_only):
+            self._stale = True
+        super()._set_dirty(*regions)
+
+    def render_line(self, y: int) -> Strip:
+        if self._stale or self._render_cache.size != self.size:
+            self._render_content()
+            self._stale = False
+        self._dirty_regions.clear()
+        try:
+            line = self._render_cache.lines[y]
+        except IndexError:
+            return Strip.blank(self.size.width, self.visual_style.rich_style)
+        x = self._playhead_x(self.play_at)
+        if x is None or x >= line.cell_length or not any(r == y for r, _ in self._cell_lines):
+            return line
+        left, cell, right = line.divide([x, x + 1, line.cell_length])
+        cell = Strip(Segment.apply_style(cell, post_style=_PLAYING), 1)
+        return Strip.join([left, cell, right])
 
     def _cursor_line(self, block, hid: str | None, per_beat: int) -> str:
         if hid is None:
