@@ -7,7 +7,9 @@ worker thread after each edit, and the 3D view renders on its own thread.
 """
 from __future__ import annotations
 
+import asyncio
 import math
+import signal
 from pathlib import Path
 from typing import ClassVar
 
@@ -19,14 +21,13 @@ from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import ContentSwitcher, Footer, Static
 
-from core import paths
 from core.document import Command, Document
 from core.errors import DrumtutorError
 from core.kit.files import kit_to_toml
 from core.kit.model import ROOT_ID
 from core.render.pose import ScenePose
-from core.song.files import save_song
 from tui.derive import Deriver, Job
+from tui.files import Files, QuitScreen, is_template
 from tui.keys import SONG_KEYS
 from tui.kit_editor import KitEditor, KitTree
 from tui.song_grid import SongGrid
@@ -69,6 +70,9 @@ class DrumtutorApp(App):
         Binding("u,ctrl+z", "undo", "undo"),
         Binding("ctrl+r,ctrl+y", "redo", "redo"),
         Binding("ctrl+s", "save", "save", priority=True),
+        Binding("f12", "save_as", "save as", priority=True),
+        Binding("ctrl+n", "new_song", "new song", show=False, priority=True),
+        Binding("ctrl+o", "open", "open", show=False, priority=True),
         Binding("f5", "play", "play/stop", priority=True),
         Binding("f6", "loop", "loop block", priority=True),
         Binding("ctrl+q", "quit_app", "quit", priority=True),
@@ -82,12 +86,12 @@ class DrumtutorApp(App):
     ]
 
     def __init__(self, doc: Document, transport=None, graphics: str = "halfblock",
-                 untitled_path: Path | None = None, notices: list[str] | None = None) -> None:
+                 notices: list[str] | None = None) -> None:
         super().__init__()
         self.doc = doc
         self.transport = transport
         self.graphics = graphics
-        self.untitled_path = untitled_path or paths.SONGS_DIR / "untitled.toml"
+        self.files = Files(self)
         self.mode = "song"
         self.message = ""
         self.strokes: list = []
@@ -100,7 +104,6 @@ class DrumtutorApp(App):
         self._selected_part = ROOT_ID
         self._play_step: tuple[int, int] | None = None
         self.deriver: Deriver | None = None
-        self._quit_armed = False
         self.camera = CAMERAS[0]
         self._orbit = list(DEFAULT_ORBIT)
         self._zoom = DEFAULT_ZOOM
@@ -144,6 +147,10 @@ class DrumtutorApp(App):
         if want_view:
             self.call_after_refresh(self._start_view)
         self.set_interval(1 / PLAY_FPS, self._tick)
+        try:
+            asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, self._terminated)
+        except (NotImplementedError, RuntimeError, ValueError):
+            pass  # not the main thread (some test runners): SIGTERM keeps its default
         self.refresh_header()
         self.status("; ".join(self._notices) if self._notices else
                     "F1 song editor · F2 kit editor · Space strikes a cell · F5 plays")
@@ -186,6 +193,10 @@ class DrumtutorApp(App):
             view.worker.zoom(factor)
 
     def on_unmount(self) -> None:
+        try:
+            asyncio.get_running_loop().remove_signal_handler(signal.SIGTERM)
+        except (NotImplementedError, RuntimeError, ValueError):
+            pass
         if self.deriver is not None:
             self.deriver.stop()
         if self.view is not None:
@@ -210,7 +221,14 @@ class DrumtutorApp(App):
         t.append(f"♪ {song.title}", Style(bold=True, color="#ffd75f"))
         t.append(f"   {song.tempo:g} BPM   {song.meter}   kit: {kit.name}")
         if self.doc.song_path is not None:
-            t.append(f"   {Path(self.doc.song_path).name}", Style(color="#8a8a8a"))
+            name = Path(self.doc.song_path).name
+            if is_template(self.doc.song_path):
+                name += " (template)"
+            elif not Path(self.doc.song_path).exists():
+                name += " (new)"
+            t.append(f"   {name}", Style(color="#8a8a8a"))
+        else:
+            t.append("   (not saved yet)", Style(color="#8a8a8a"))
         t.append(f"   [{'song editor' if self.mode == 'song' else 'kit editor'}]",
                  Style(color="#87d7ff"))
         if self.doc.dirty:
@@ -235,7 +253,6 @@ class DrumtutorApp(App):
 
     def changed(self) -> None:
         """After any change of the model (an edit, undo, redo)."""
-        self._quit_armed = False
         key = kit_to_toml(self.doc.kit)
         kit_changed = key != self._kit_key
         self._kit_key = key
@@ -309,40 +326,83 @@ class DrumtutorApp(App):
         self.status(f"redid: {label}")
         self.changed()
 
+    # ---- files (tui/files.py) -----------------------------------------------------------
     def action_save(self) -> None:
-        path = Path(self.doc.song_path or self.untitled_path)
-        kit_edited = not _same_as_its_file(self.doc.kit)
-        try:
-            kit, song = self.doc.snapshot()
-            # An edited kit is saved beside the song (portable) so the song never points
-            # at a kit file that lacks the edits (the embedded default stays untouched).
-            warnings = save_song(song, path, kit, portable=kit_edited)
-        except DrumtutorError as exc:
-            self.status(str(exc), error=True)
-            return
-        except OSError as exc:
-            self.status(f"{path}: cannot write: {exc.strerror or exc}", error=True)
-            return
-        with self.doc.lock:
-            self.doc.song.kit_ref = song.kit_ref
-            self.doc.song_path = path
-            self.doc.saved_revision = self.doc.revision
-            if kit_edited:
-                # The saved copy knows its new file and sounds folder; same parts.
-                self.doc.kit = kit
-                self._kit_key = kit_to_toml(kit)
-        extra = f" with its kit {kit.path.name}" if kit_edited and kit.path else ""
-        self.status(f"saved {path}{extra}" + (f" ({'; '.join(warnings)})" if warnings else ""))
-        self.refresh_header()
+        self.files.save()
+
+    def action_save_as(self) -> None:
+        self.files.save_as()
+
+    def action_new_song(self) -> None:
+        self.files.new_song()
+
+    def action_open(self) -> None:
+        self.files.open()
+
+    def after_reset(self, message: str) -> None:
+        """Another song (new or opened) in the document: everything follows it."""
+        grid = self.grid
+        grid.block = grid.step = 0
+        if self.transport is not None and self.transport.playing:
+            self.transport.stop()
+        self.changed()
+        self.status(message)
+
+    def kit_saved(self) -> None:
+        """The kit was written to a file: same parts, a new path (no edit to redo)."""
+        self._kit_key = kit_to_toml(self.doc.kit)
+        self.kit_editor.rebuild()
+
+    async def action_quit(self) -> None:
+        """The command palette's Quit (and Textual's own ctrl+q) ask like ours."""
+        self.action_quit_app()
 
     def action_quit_app(self) -> None:
-        """Quit; with unsaved edits, only when asked again (with no edit between)."""
-        if self.doc.dirty and not self._quit_armed:
-            self._quit_armed = True
-            self.status("unsaved changes: ctrl+s saves, ctrl+q again quits without saving",
-                        error=True)
+        """Quit; with unsaved edits, ask first (ctrl+q again: quit without saving)."""
+        if isinstance(self.screen, QuitScreen):
+            self.exit()
             return
-        self.exit()
+        if len(self.screen_stack) > 1:
+            self.pop_screen()  # an open prompt is dropped: its edit was not made yet
+        self.files.quit()
+
+    def _terminated(self) -> None:
+        """SIGTERM: quit at once when everything is saved, else ask as ctrl+q does."""
+        if isinstance(self.screen, QuitScreen):
+            return
+        if len(self.screen_stack) > 1 and self.doc.dirty:
+            self.pop_screen()
+        self.files.quit("asked to stop (SIGTERM): " if self.doc.dirty else "")
+
+    def get_system_commands(self, screen):
+        from textual.app import SystemCommand
+
+        mine = {
+            "Quit": ("Quit drumtutor (asks when there are unsaved edits)", self.action_quit_app),
+            "Keys": ("Every key of the app (also ?)", self.action_help),
+        }
+        for cmd in super().get_system_commands(screen):
+            if cmd.title in mine:
+                help_text, callback = mine.pop(cmd.title)
+                yield SystemCommand(cmd.title, help_text, callback)
+            else:
+                yield cmd
+        for title, help_text, callback in (
+            ("New song", "A new song on this kit (ctrl+n)", self.action_new_song),
+            ("Open", "Open a song or a kit file (ctrl+o)", self.action_open),
+            ("Save", "Save the song (ctrl+s)", self.action_save),
+            ("Save as", "Save the song under a new name (F12)", self.action_save_as),
+            ("New kit", "An empty kit for this song", self.files.new_kit),
+            ("Open kit", "Load another kit for this song", self.files.open_kit),
+            ("Save kit as", "Save the kit as a file of its own", self.files.save_kit_as),
+        ):
+            yield SystemCommand(title, help_text, callback)
+
+    def action_help(self) -> None:
+        from tui.help import HelpScreen
+
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen())
 
     # ---- modes --------------------------------------------------------------------------
     def action_mode(self, mode: str) -> None:
@@ -363,6 +423,11 @@ class DrumtutorApp(App):
         self._request_frame()
 
     def action_toggle_mode(self) -> None:
+        from tui.prompts import PathScreen
+
+        if isinstance(self.screen, PathScreen):
+            self.screen.complete()  # Tab in a file prompt completes the path
+            return
         self.action_mode("kit" if self.mode == "song" else "song")
 
     def part_selected(self, part_id: str) -> None:
@@ -465,20 +530,3 @@ class DrumtutorApp(App):
             return ScenePose(t, show_drummer=False)
         return perf.scene_pose(t)
 
-
-def _same_as_its_file(kit) -> bool:
-    """Is the kit exactly what its file holds (so a song may simply refer to that file)?
-    True for the kit as opened and for one loaded with ``o``; False once edited."""
-    import copy
-
-    from core.kit.files import load_kit
-
-    if kit.path is None:
-        return False
-    try:
-        on_disk = load_kit(kit.path)
-    except (DrumtutorError, OSError):
-        return False
-    mine = copy.copy(kit)
-    mine.path = on_disk.path
-    return mine == on_disk

@@ -24,13 +24,10 @@ from core.document import (
     MovePart,
     RemoveLevel,
     RemovePart,
-    ReplaceKit,
     RotatePart,
     SetPriority,
 )
-from core.errors import DrumtutorError
 from core.kit import ops
-from core.kit.files import load_kit_report, save_kit
 from core.kit.model import ROOT_ID, DynamicLevel, Hitpoint, Part
 from tui.keys import KIT_KEYS
 
@@ -65,6 +62,7 @@ class KitTree(Tree[str]):
         Binding("equals_sign", "set_exact", "set value", key_display="="),
         Binding("o", "load_kit", "load kit"),
         Binding("O", "save_kit_as", "save kit as", show=False),
+        Binding("K", "new_kit", "new kit", show=False),
         Binding("l", "levels", "levels", show=False),
         Binding("f", "force", "force", show=False),
     ]
@@ -245,56 +243,13 @@ class KitTree(Tree[str]):
                                         "100", f"{h.force:g}"), entered)
 
     def action_load_kit(self) -> None:
-        """Another kit file for this song: its rows follow the new kit (notes on hitpoints
-        it lacks are dropped and reported); a bad file says why and changes nothing."""
-        from tui.prompts import TextScreen
-
-        def entered(text: str | None) -> None:
-            path = _user_path(text)
-            if path is None:
-                return
-            try:
-                load = load_kit_report(path)
-            except DrumtutorError as exc:
-                self.app.status(str(exc), error=True)
-                return
-            if self.app.apply(ReplaceKit(load.kit)) and load.warnings:
-                self.app.status(f"{self.app.message}; {len(load.warnings)} warning(s): "
-                                f"{load.warnings[0]}")
-
-        current = self.app.doc.kit.path
-        self.app.push_screen(TextScreen("load another kit (a kit .toml file):", "kits/NAME.toml",
-                                        str(current) if current else ""), entered)
+        self.app.files.open_kit()
 
     def action_save_kit_as(self) -> None:
-        """A copy of the kit in a new file, its sounds copied into NAME-sounds/ beside it;
-        the open kit stays as it is."""
-        from tui.prompts import TextScreen
+        self.app.files.save_kit_as()
 
-        def entered(text: str | None) -> None:
-            path = _user_path(text)
-            if path is None:
-                return
-            if path.suffix != ".toml":
-                self.app.status(f"{path}: a kit file's name ends in .toml", error=True)
-                return
-            kit = self.app.doc.snapshot()[0]
-            try:
-                warnings = save_kit(copy.deepcopy(kit), path)
-            except DrumtutorError as exc:
-                self.app.status(str(exc), error=True)
-                return
-            except OSError as exc:
-                self.app.status(f"{path}: cannot write: {exc.strerror or exc}", error=True)
-                return
-            where = path.resolve()
-            self.app.status(f"saved the kit as {where} (sounds in {where.stem}-sounds/)"
-                            + (f" ({'; '.join(warnings)})" if warnings else ""))
-
-        current = self.app.doc.kit.path
-        suggest = current.with_name(f"{current.stem}-copy.toml") if current else ""
-        self.app.push_screen(TextScreen("save the kit as (a .toml file):", "kits/NAME.toml",
-                                        str(suggest)), entered)
+    def action_new_kit(self) -> None:
+        self.app.files.new_kit()
 
 
 def _level_text(level: DynamicLevel) -> str:

@@ -1,14 +1,21 @@
-"""Small modal prompts: choose one of a few options (the part types a parent accepts), or
-type one line (a value, a path, a title)."""
+"""Small modal prompts: choose one of a few options (the part types a parent accepts), type
+one line (a value, a path, a title), or answer a yes/no question.
+
+A typed line that is wrong keeps the prompt open with the text as typed and says what is
+wrong under it (Escape cancels); an empty Enter says so instead of closing silently.
+"""
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
+from pathlib import Path
 from typing import ClassVar
 
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
-from textual.widgets import Input, Label, OptionList
+from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
 
@@ -17,7 +24,7 @@ class ChoiceScreen(ModalScreen[str | None]):
 
     DEFAULT_CSS = """
     ChoiceScreen { align: center middle; }
-    ChoiceScreen > Vertical { width: 50; height: auto; max-height: 80%;
+    ChoiceScreen > Vertical { width: 60; max-width: 95%; height: auto; max-height: 80%;
                               border: round $accent; background: $surface; padding: 0 1; }
     ChoiceScreen OptionList { height: auto; max-height: 20; }
     """
@@ -43,32 +50,130 @@ class ChoiceScreen(ModalScreen[str | None]):
         self.dismiss(None)
 
 
+class ConfirmScreen(ChoiceScreen):
+    """A question with a few answers (the first is the safe default); y / n answer the
+    common yes/no directly."""
+
+    BINDINGS: ClassVar[list] = [
+        Binding("escape", "cancel", "cancel"),
+        Binding("y", "answer('yes')", "yes", show=False),
+        Binding("n", "answer('no')", "no", show=False),
+    ]
+
+    def __init__(self, question: str, options: list[tuple[str, str]] | None = None) -> None:
+        super().__init__(question, options or [("no", "no"), ("yes", "yes")])
+
+    def action_answer(self, oid: str) -> None:
+        if any(o == oid for o, _ in self.options):
+            self.dismiss(oid)
+
+
+Check = Callable[[str], str | None]  # the typed text -> what is wrong with it, or None
+
+
 class TextScreen(ModalScreen[str | None]):
-    """One line of text; dismissed with it on Enter, or None on Escape."""
+    """One line of text; dismissed with it on Enter, or None on Escape. ``check`` says what
+    is wrong with a text (the prompt then stays open with it); by default an empty line is
+    refused with a word."""
 
     DEFAULT_CSS = """
     TextScreen { align: center middle; }
-    TextScreen > Vertical { width: 60; height: auto; border: round $accent;
+    TextScreen > Vertical { width: 72; max-width: 95%; height: auto; border: round $accent;
                             background: $surface; padding: 0 1; }
+    TextScreen #problem { color: $error; height: auto; }
+    TextScreen #hint { color: $text-muted; height: auto; max-height: 8; }
     """
     BINDINGS: ClassVar[list] = [Binding("escape", "cancel", "cancel")]
 
-    def __init__(self, title: str, placeholder: str = "", value: str = "") -> None:
+    def __init__(self, title: str, placeholder: str = "", value: str = "",
+                 check: Check | None = None, allow_empty: bool = False) -> None:
         super().__init__()
         self.title_text = title
         self.placeholder = placeholder
         self.initial = value  # shown selected: typing replaces it
+        self.check = check
+        self.allow_empty = allow_empty
 
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Label(self.title_text)
             yield Input(self.initial, placeholder=self.placeholder)
+            yield Static("", id="problem")
+            yield Static("", id="hint")
+
+    @property
+    def input(self) -> Input:
+        return self.query_one(Input)
+
+    @property
+    def problem(self) -> str:
+        return str(self.query_one("#problem", Static).render())
 
     def on_mount(self) -> None:
-        self.query_one(Input).focus()
+        self.input.focus()
+
+    def say(self, problem: str) -> None:
+        """Shows what is wrong under the text (kept as typed); the bell as everywhere."""
+        self.query_one("#problem", Static).update(problem)
+        self.app.bell()
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
-        self.dismiss(event.value)
+        event.stop()
+        text = event.value
+        problem = self.check(text) if self.check is not None else None
+        if problem is None and not text.strip() and not self.allow_empty:
+            problem = "type a value, or Escape to cancel"
+        if problem:
+            self.say(problem)
+            return
+        self.dismiss(text)
+
+    def on_input_changed(self, event: Input.Changed) -> None:
+        self.query_one("#problem", Static).update("")
 
     def action_cancel(self) -> None:
         self.dismiss(None)
+
+
+class PathScreen(TextScreen):
+    """A file name; Tab completes it from the folders on disk (as a shell does): a unique
+    match is filled in, several fill their common start and are listed under the line."""
+
+    def __init__(self, title: str, value: str = "", check: Check | None = None,
+                 placeholder: str = "folder/NAME.toml") -> None:
+        super().__init__(f"{title}   (Tab completes)", placeholder, value, check)
+
+    def complete(self) -> None:
+        inp = self.input
+        text = inp.value
+        done, matches = complete_path(text)
+        if done != text:
+            inp.value = done
+            inp.cursor_position = len(done)
+        hint = self.query_one("#hint", Static)
+        if len(matches) > 1:
+            hint.update("  ".join(matches[:40]) + (" …" if len(matches) > 40 else ""))
+        elif not matches:
+            hint.update("no file or folder starts so")
+        else:
+            hint.update("")
+
+
+def complete_path(text: str) -> tuple[str, list[str]]:
+    """``text`` completed as far as the files on disk allow, and the names that match
+    (folders with a trailing /). ``~`` is understood; the text keeps the user's spelling."""
+    head, _, stem = text.rpartition("/")
+    folder = Path(os.path.expanduser(head + "/" if head or text.startswith("/") else "."))
+    if text.startswith("/") and not head:
+        folder = Path("/")
+    try:
+        names = sorted(e.name + ("/" if e.is_dir() else "") for e in os.scandir(folder)
+                       if e.name.startswith(stem) and (stem.startswith(".") or
+                                                       not e.name.startswith(".")))
+    except OSError:
+        return text, []
+    if not names:
+        return text, []
+    common = os.path.commonprefix(names)
+    prefix = text[: len(text) - len(stem)]
+    return prefix + common, names

@@ -258,14 +258,15 @@ class SongGrid(Widget, can_focus=True):
             if text is None:
                 return
             title = text.strip()
-            if not title:
-                self.app.status("a song needs a title: it stays as it was", error=True)
-            elif title == self.doc.song.title:
+            if title == self.doc.song.title:
                 self.app.status("the title is unchanged")
             else:
                 self.app.apply(SetTitle(title))
 
-        self.app.push_screen(TextScreen("the song's title", value=self.doc.song.title), entered)
+        self.app.push_screen(TextScreen(
+            "the song's title", value=self.doc.song.title,
+            check=lambda t: None if t.strip() else "a song needs a title (Escape keeps it)"),
+            entered)
 
     # ---- the mouse, as in the thesis: click strikes, right click deletes ---------------
     def cell_at(self, x: int, y: int) -> tuple[int, int] | None:

@@ -31,15 +31,21 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="how the 3D view is drawn in the terminal (default: detect)",
     )
+    parser.add_argument(
+        "--kit",
+        metavar="KIT",
+        default=None,
+        help="the kit for a new song (SONG does not exist yet) or instead of the song's own",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drumtutor",
-        usage="drumtutor [SONG|KIT] [--graphics MODE]\n       drumtutor SUBCOMMAND ...",
+        usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE]\n       drumtutor SUBCOMMAND ...",
         description="Learn drum-kit playing: build your kit, type a rhythm, watch a drummer "
         "play it. Without a subcommand, opens the app on SONG or KIT (default: the default "
-        "kit and a demo song).",
+        "kit and a demo song); a SONG.toml that does not exist yet starts a new song there.",
     )
     _app_arguments(parser)
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND")
@@ -54,7 +60,7 @@ def _positional_words(argv: list[str]) -> list[str]:
     for a in argv:
         if skip:
             skip = False
-        elif a == "--graphics":
+        elif a in ("--graphics", "--kit"):
             skip = True
         elif not a.startswith("-"):
             out.append(a)
@@ -81,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command is None:
             from core.cli.app import run_app
 
-            return run_app(args.path, args.graphics)
+            return run_app(args.path, args.graphics, getattr(args, "kit", None))
         return int(args.func(args) or 0)
     except DrumtutorError as exc:
         print(f"drumtutor: {exc}", file=sys.stderr)

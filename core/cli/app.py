@@ -11,33 +11,44 @@ from pathlib import Path
 from core import paths
 
 
-def run_app(path: str | None, graphics: str | None) -> int:
-    from core.loading import file_kind, open_song_or_kit
+def run_app(path: str | None, graphics: str | None, kit_path: str | None = None) -> int:
+    from core.loading import file_kind, new_song_at, open_song_or_kit
     from core.song.files import MissingKit
 
     source = Path(path) if path else paths.DEFAULT_SONG
     tty = sys.stdout.isatty() and sys.stdin.isatty()
-    try:
-        kit, song, warnings = open_song_or_kit(source)
-    except MissingKit as exc:
-        if not tty:
-            raise
-        loaded = ask_for_kit(source, exc)
-        if loaded is None:
-            return 1
-        kit, song, warnings = loaded
+    notices: list[str] = []
+    if not source.exists() and path is not None:
+        # A file that does not exist yet: a new song that ctrl+s writes there.
+        kit, song, warnings = new_song_at(source, kit_path)
+        notices.append(f"a new song: ctrl+s writes {source}")
+        kind = "song"
+    else:
+        try:
+            kit, song, warnings = open_song_or_kit(source, kit_path)
+        except MissingKit as exc:
+            if not tty:
+                raise
+            loaded = ask_for_kit(source, exc)
+            if loaded is None:
+                return 1
+            kit, song, warnings = loaded
+        kind = file_kind(source)
     if not tty:
         return _print_text(kit, song, warnings)
     from core.document import Document
     from core.errors import DrumtutorError
     from core.transport import Transport
     from tui.app import DrumtutorApp
+    from tui.files import is_template
 
-    notices = [str(w) for w in warnings]
+    notices = [str(w) for w in warnings] + notices
+    if kind == "song" and is_template(source):
+        notices.append(f"{source.name} is a shipped demo: a template (saving asks a new name)")
     if graphics in ("kitty", "sixel"):
         notices.append(f"{graphics} output is not built yet: the view uses half-blocks")
         graphics = "halfblock"
-    song_path = source.resolve() if file_kind(source) == "song" else None
+    song_path = source.resolve() if kind == "song" else None
     transport = None
     try:
         # The sound device opens before the app takes the terminal (ALSA writes to it).

@@ -36,12 +36,12 @@ def song_file(tmp_path):
     return songs / "rock-beat.toml"
 
 
-def make_app(kit, song, song_path=None, graphics="none", transport=None, untitled=None):
+def make_app(kit, song, song_path=None, graphics="none", transport=None):
     from core.document import Document
     from tui.app import DrumtutorApp
 
     return DrumtutorApp(Document(copy.deepcopy(kit), copy.deepcopy(song), song_path),
-                        transport, graphics, untitled_path=untitled)
+                        transport, graphics)
 
 
 @pytest.fixture
@@ -67,3 +67,10 @@ def pytest_pyfunc_call(pyfuncitem):
         asyncio.run(asyncio.wait_for(pyfuncitem.obj(**args), timeout=60))
         return True
     return None
+
+
+async def answer(pilot, text: str) -> None:
+    """The open prompt: type over the suggested text, then Enter."""
+    await pilot.pause()
+    await pilot.press(*text, "enter")
+    await pilot.pause()

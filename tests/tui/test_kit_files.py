@@ -35,7 +35,11 @@ async def test_load_another_kit_rows_follow_and_bad_files_change_nothing(rock, t
         assert app.query_one("#status").has_class("error")
         await pilot.press("o")
         await _answer(pilot, "nowhere.toml")
-        assert app.doc.revision == rev and "file not found" in app.message
+        # The prompt stays open with the text as typed and says what is wrong.
+        prompt = app.screen
+        assert "file not found" in prompt.problem and prompt.input.value == "nowhere.toml"
+        await pilot.press("escape")
+        assert app.doc.revision == rev and len(app.screen_stack) == 1
         assert app.doc.kit.name == kit.name and "crash1/edge" in app.doc.kit.hitpoint_ids()
         # The smaller kit: its rows replace the old ones; the crash's notes go, reported.
         assert any(h == "crash1/edge" for b in app.doc.song.blocks for h, _ in b.notes)
@@ -66,19 +70,20 @@ async def test_save_the_kit_as_a_new_file(rock, tmp_path, monkeypatch):
         await _answer(pilot, "mine.toml")
         out = tmp_path / "mine.toml"
         assert out.is_file(), app.message
-        assert str(out) in app.message
+        assert app.message == "saved the kit as mine.toml (sounds in mine-sounds/)"
         saved = load_kit(out)
         assert saved.hitpoint_ids() == app.doc.kit.hitpoint_ids()
         a, b = saved.hitpoint_world("hihat/bow"), app.doc.kit.hitpoint_world("hihat/bow")
         assert max(abs(x - y) for x, y in zip(a, b)) < 1e-6  # the mirrored kit was saved
         sounds = {lv.sound for r in saved.hitpoints() for lv in r.hitpoint.levels}
         assert sounds and all((tmp_path / "mine-sounds" / s).is_file() for s in sounds)
-        # The open kit is untouched: same file, same sounds, no new edit.
-        assert app.doc.revision == rev and app.doc.kit.path == path
-        # A name that is not a .toml file is refused.
+        # The open kit is now that file (no new edit); the song will refer to it.
+        assert app.doc.revision == rev and app.doc.kit.path == out and path != out
+        # A name that is not a .toml file is refused in the prompt, the text kept.
         await pilot.press("O")
         await _answer(pilot, "mine.txt")
-        assert not (tmp_path / "mine.txt").exists() and ".toml" in app.message
+        assert not (tmp_path / "mine.txt").exists() and ".toml" in app.screen.problem
+        await pilot.press("escape")
         await pilot.press("O")
         await pilot.pause()
         await pilot.press("escape")

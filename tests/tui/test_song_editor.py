@@ -135,18 +135,23 @@ async def test_ctrl_s_saves_a_song_that_loads_back_equal(rock, song_file):
         assert loaded.blocks[0].note("floortom1/head", 30).velocity == 100
 
 
-async def test_new_song_saves_to_the_untitled_path(tmp_path, song_file):
+async def test_a_song_opened_from_a_kit_asks_for_its_name(tmp_path, song_file, monkeypatch):
     from core.loading import open_song_or_kit
+    from tests.tui.conftest import answer
 
+    monkeypatch.chdir(tmp_path)
     kit, song, _ = open_song_or_kit(song_file.parent.parent / "kits" / "default.toml")
-    out = tmp_path / "songs" / "untitled.toml"
-    app = make_app(kit, song, untitled=out)
+    app = make_app(kit, song)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("space", "ctrl+s")
+        await answer(pilot, "mine")  # .toml is added
+        out = tmp_path / "mine.toml"
         assert out.exists(), app.message
+        assert app.message == "saved mine.toml"
         loaded, loaded_kit = load_song(out)
         assert loaded.blocks[0].note("kick/pedal", 0).velocity == 100
         assert loaded_kit.hitpoint_ids() == kit.hitpoint_ids()
+        assert not app.doc.dirty and app.doc.song_path == out.resolve()
 
 
 async def test_sticking_row_appears_and_follows_edits(rock):

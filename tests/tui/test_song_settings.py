@@ -54,7 +54,8 @@ async def test_title_prompt(rock):
         await pilot.pause()
         await pilot.press("space", "enter")  # blank: refused
         assert app.doc.revision == rev and app.doc.song.title == "My beat"
-        assert "needs a title" in app.message
+        assert "needs a title" in app.screen.problem
+        await pilot.press("escape")
         await pilot.press("u")
         assert app.doc.song.title == old
 
