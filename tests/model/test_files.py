@@ -232,7 +232,14 @@ def test_cli_usage_and_help():
     for sub in ("check", "mirror", "timeline"):
         assert sub in r.stdout
     assert drumtutor("check").returncode == 2
-    assert drumtutor("nonexistent-file.toml").returncode == 1
+    # A song file that does not exist yet is a new song (the app writes it on ctrl+s);
+    # one in a missing folder, or not a .toml name, is refused in one line.
+    r = drumtutor("nonexistent-file.toml")
+    assert r.returncode == 0 and "song: nonexistent file" in r.stdout
+    assert not (ROOT / "nonexistent-file.toml").exists()
+    r = drumtutor("no-such-folder/x.toml")
+    assert r.returncode == 1 and "does not exist" in r.stderr and "Traceback" not in r.stderr
+    assert drumtutor("nonexistent-file.txt").returncode == 1
 
 
 def test_run_entry_point_shows_kit_and_song():
