@@ -21,6 +21,7 @@ COMMANDS: list[str] = [
     "render_audio",
     "snapshot",
     "render_video",
+    "export_motion",
 ]
 
 

@@ -57,7 +57,7 @@ STICK_COLOUR = (0.86, 0.70, 0.46)
 class Fit:
     """What fitting changed, for messages and for exporting under the figure's own names."""
 
-    source_names: dict[str, str] = field(default_factory=dict)  # joint name now -> in file
+    source_names: dict[str, str] = field(default_factory=dict)  # joint name now -> as read
     virtual: list[str] = field(default_factory=list)  # joints added (no geometry of their own)
     defaulted: list[str] = field(default_factory=list)  # joints given default limits
     height: float = 0.0  # m, floor to the top of the figure
@@ -306,7 +306,7 @@ def leg_length(h: Humanoid) -> float:
 def fit_for_drumming(h: Humanoid, path=None) -> Fit:
     """Give ``h`` (in place) what the drumming code needs; see the module docstring."""
     check_drummable(h, path)
-    fit = Fit(source_names={j.name: j.source_name or j.name for j in h.joints})
+    fit = Fit(source_names={j.name: j.name for j in h.joints})
     floor, top = _figure_extent(h)
     fit.height = top - floor
     if fit.height < 0.5:

@@ -150,3 +150,29 @@ def test_check_motion_with_a_figure_reports_it_plays(capsys):
 
     data = json.loads(capsys.readouterr().out)
     assert data["summary"]["unreachable"] == 0
+
+
+def test_app_refuses_a_bad_figure_before_opening(tmp_path, capsys):
+    path = write_full_humanoid(tmp_path / "f", omit=("r_shoulder",))
+    assert main([str(SONGS[0]), "--drummer", str(path)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "humanoid: no r_shoulder joint" in err[0]
+
+
+def test_app_derives_the_performance_with_the_figure():
+    """The app's derive thread builds the performance of the --drummer figure."""
+    import threading
+
+    from tui.derive import Deriver, Job
+
+    fig = load_figure(_shared("nancy_h-anim.wrl"))
+    song, kit = load_song(SONGS[0])
+    got, done = [], threading.Event()
+    d = Deriver(lambda r, s: None, lambda r, p: (got.append(p), done.set()), figure=fig,
+                debounce_s=0.0)
+    try:
+        d.submit(Job(1, kit, song))
+        assert done.wait(60)
+    finally:
+        d.stop()
+    assert got[0].rig.figure is fig and got[0].rig.skel is fig.skel
