@@ -146,52 +146,22 @@ def _r(v, digits: int = 6) -> list[float]:
 
 
 def kit_shapes(kit) -> list[dict]:
-    """Every part as a simple shape in the kit frame: drums and cymbals as cylinders
-    (centre, unit axis along the batter side's normal, radius, height), stands, holders
-    and pedals as capsules (two ends and a radius) along their tube."""
+    """Every part as the collision model's simple shapes (``core.motion.collide``), in the
+    kit frame: capsules (ends ``a``, ``b`` and a radius) and capped cylinders (``centre``,
+    unit ``axis``, radius, ``height``)."""
+    from core.motion.collide import CAPSULE
+    from core.motion.collide import kit_shapes as collision_shapes
+
     out = []
-    m = kit.world_matrices()
-    for part in kit.parts():
-        if part.id == kit.root.id or part.id not in m:
-            continue
-        w = m[part.id]
-        fam, shape = part.spec.family, part.spec.shape
-        rec = {"part": part.id, "type": part.type, "role": part.role}
-        if fam == "drum" or shape in ("shell", "kick-shell"):
-            r, depth = part.diameter / 2.0, part.depth
-            if shape == "kick-shell":  # laid down: the batter faces the drummer (-Z)
-                local_c, local_axis = np.array([0.0, r, depth / 2.0]), np.array([0.0, 0.0, -1.0])
-            else:  # batter at local y = 0, shell below it
-                local_c, local_axis = np.array([0.0, -depth / 2.0, 0.0]), np.array([0.0, 1.0, 0.0])
-            rec.update(shape="cylinder", radius=round(r, 6), height=round(depth, 6))
-        elif fam == "cymbal" or shape in ("cymbal", "hihat"):
-            r = part.diameter / 2.0
-            h = 0.03 * part.diameter if shape == "cymbal" else 0.03
-            local_c, local_axis = np.array([0.0, -h / 2.0, 0.0]), np.array([0.0, 1.0, 0.0])
-            rec.update(shape="cylinder", radius=round(r, 6), height=round(h, 6))
+    for s in collision_shapes(kit):
+        rec = {"name": s.name, "part": s.part, "role": s.role}
+        if s.kind == CAPSULE:
+            rec.update(shape="capsule", a=_r(s.a), b=_r(s.b), radius=round(float(s.radius), 6))
         else:
-            tops = [kit.local_matrix(part, c)[:3, 3] for c in part.children]
-            top = max(tops, key=lambda p: p[1]) if tops else np.array([0.0, 0.1, 0.0])
-            a = w[:3, :3] @ np.zeros(3) + w[:3, 3]
-            b = w[:3, :3] @ top + w[:3, 3]
-            if fam == "stand":  # stands rise from the floor
-                a = np.array([b[0], 0.0, b[2]]) if shape == "boom" else np.array([a[0], 0.0, a[2]])
-            rec.update(shape="capsule", a=_r(a), b=_r(b), radius=0.0125)
-            out.append(rec)
-            continue
-        c = w[:3, :3] @ local_c + w[:3, 3]
-        ax = w[:3, :3] @ local_axis
-        rec.update(centre=_r(c), axis=_r(ax / np.linalg.norm(ax)))
+            rec.update(shape="cylinder", centre=_r(s.a), axis=_r(s.b),
+                       radius=round(float(s.radius), 6), height=round(2.0 * float(s.half), 6))
         out.append(rec)
-    out.append({"part": "throne", "type": "throne", "role": "throne", "shape": "cylinder",
-                "centre": _r(np.asarray(perf_throne(kit))), "axis": [0.0, 1.0, 0.0],
-                "radius": 0.18, "height": 0.07})
     return out
-
-
-def perf_throne(kit) -> np.ndarray:
-    x, _, z = (float(v) for v in kit.throne_position)
-    return np.array([x, float(kit.throne_height) - 0.035, z])
 
 
 def json_data(perf, frames: Frames, fps: float) -> dict:
