@@ -21,6 +21,8 @@ COMMANDS: list[str] = [
     "render_audio",
     "snapshot",
     "render_video",
+    "import_",
+    "export_midi",
 ]
 
 
@@ -67,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     # argparse cannot mix an optional positional PATH with subcommands: a first word that
     # is not a subcommand is the file to open.
     words = _positional_words(argv)
-    subcommands = {c.replace("_", "-") for c in COMMANDS}
+    subcommands = {c.replace("_", "-").strip("-") for c in COMMANDS}  # import_ -> import
     if words and words[0] not in subcommands:
         app_parser = argparse.ArgumentParser(prog="drumtutor")
         app_parser.add_argument("path", metavar="SONG|KIT")

@@ -1,0 +1,36 @@
+"""``drumtutor export-midi SONG -o OUT.mid``: the song as a General MIDI drum file."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from core.errors import DrumtutorError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "export-midi", help="export a song as a General MIDI drum file",
+        description="Write a song as a type-0 MIDI file: General MIDI percussion notes "
+                    "chosen by each hitpoint's role, velocities, tempo, meter, triplet "
+                    "thirds exactly, flams and drags as grace notes, the hi-hat's state "
+                    "on the pedal controller (CC 4). `drumtutor import` reads it back.")
+    p.add_argument("song", type=Path, metavar="SONG", help="song file (.toml)")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.mid",
+                   help="MIDI file to write (atomically)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from core.formats import midi
+    from core.song.files import load_song
+
+    song, kit = load_song(args.song)
+    try:
+        skipped = midi.write(song, kit, args.output)
+    except OSError as exc:
+        raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
+    for s in skipped:
+        print(f"drumtutor: warning: {args.song}: {s}")
+    n = sum(len(b.notes) for b in song.blocks) - len(skipped)
+    print(f"{args.output}: {n} notes, {song.meter}, {song.tempo:g} BPM")
+    return 0

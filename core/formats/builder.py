@@ -1,0 +1,213 @@
+"""Notes at grid ticks -> a song: bar-long blocks, the playability rules, and a report of
+every note that could not be placed (so none is lost silently).
+
+Shared by the importers: each turns its file into ``Placing`` notes (an integer tick,
+24 per quarter, a hitpoint and what the note says) and hands them here.
+"""
+from __future__ import annotations
+
+import bisect
+from collections import Counter
+from dataclasses import dataclass, field
+
+from core.song.model import TICKS_PER_STEP, Block, Meter, Note, Song
+from core.song.rules import check_note
+
+TICKS_PER_QUARTER = 24
+MAX_BARS = 20000  # ~11 hours of 4/4 at 120 BPM: a file longer than this is broken
+
+
+class TooLong(ValueError):
+    pass
+
+
+@dataclass
+class Placing:
+    tick: int  # absolute tick, 24 per quarter note
+    hitpoint: str
+    velocity: int
+    hihat: str | None = None
+    grace: str | None = None
+    seconds: float = 0.0  # where it was in the source, for the report
+    what: str = ""  # how the report names it (the source's own name for the sound)
+    sources: int = 1  # input notes it stands for (a flam: 2, a drag: 3)
+
+
+@dataclass
+class Issue:
+    seconds: float
+    where: str  # "bar 3 beat 2"
+    what: str
+    reason: str
+    notes: int = 1  # input notes it stands for
+
+    def line(self) -> str:
+        return f"{self.seconds:8.3f} s  {self.where:<16} {self.what}: {self.reason}"
+
+
+@dataclass
+class Report:
+    source: str
+    notes_in: int = 0
+    placed: int = 0  # input notes placed, grace notes included
+    flams: int = 0
+    drags: int = 0
+    issues: list[Issue] = field(default_factory=list)
+    errors_ms: list[float] = field(default_factory=list)
+    substitutions: Counter = field(default_factory=Counter)
+    remarks: list[str] = field(default_factory=list)
+    blocks: int = 0
+    distinct_blocks: int = 0
+
+    @property
+    def reported(self) -> int:
+        return sum(i.notes for i in self.issues)
+
+    def quantisation(self) -> tuple[float, float]:
+        """(median, worst) distance in ms from a note's played time to its grid place."""
+        if not self.errors_ms:
+            return 0.0, 0.0
+        e = sorted(self.errors_ms)
+        mid = len(e) // 2
+        med = e[mid] if len(e) % 2 else (e[mid - 1] + e[mid]) / 2
+        return med, e[-1]
+
+    def lines(self, verbose: bool = False, limit: int = 6) -> list[str]:
+        med, worst = self.quantisation()
+        out = [(f"{self.source}: {self.notes_in} notes: {self.placed} placed "
+                f"({self.flams} flams, {self.drags} drags), {self.reported} reported"),
+               ("quantisation to the 1/32 grid (with triplet thirds where the meter has them): "
+                f"median {med:.1f} ms, worst {worst:.1f} ms"),
+               f"{self.blocks} bar-long blocks, {self.distinct_blocks} different"]
+        out += self.remarks
+        for what, n in sorted(self.substitutions.items()):
+            out.append(f"{n} x {what}")
+        by_reason: dict[str, list[Issue]] = {}
+        for i in self.issues:
+            by_reason.setdefault(i.reason, []).append(i)
+        for reason, items in sorted(by_reason.items(), key=lambda x: -len(x[1])):
+            n = sum(i.notes for i in items)
+            out.append(f"{n} not placed: {reason}")
+            shown = items if verbose else items[:limit]
+            out += ["  " + i.line() for i in shown]
+            if len(items) > len(shown):
+                out.append(f"  ... and {len(items) - len(shown)} more (--verbose lists all)")
+        return out
+
+
+def bar_starts(meters: list[tuple[int, Meter]], end_tick: int) -> tuple[list[int], list[int]]:
+    """(start tick, length in ticks) of every bar up to ``end_tick``: a meter change takes
+    effect where it stands (a change inside a bar ends that bar early)."""
+    meters = sorted(meters)
+    starts, lengths = [], []
+    t, mi = 0, 0
+    while t <= end_tick or not starts:
+        if len(starts) >= MAX_BARS:
+            raise TooLong(f"more than {MAX_BARS} bars")
+        while mi + 1 < len(meters) and meters[mi + 1][0] <= t:
+            mi += 1
+        bar = meters[mi][1].bar_steps * TICKS_PER_STEP
+        nxt = meters[mi + 1][0] if mi + 1 < len(meters) else None
+        length = min(bar, nxt - t) if nxt is not None and nxt > t else bar
+        starts.append(t)
+        lengths.append(length)
+        t += length
+    return starts, lengths
+
+
+def where(tick: int, starts: list[int], meter: Meter) -> str:
+    i = max(0, bisect.bisect_right(starts, tick) - 1)
+    local = (tick - starts[i]) // TICKS_PER_STEP
+    beat = meter.beat_of(max(0, local)) + 1 if local < meter.bar_steps else "?"
+    return f"bar {i + 1} beat {beat}"
+
+
+def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], tempo: float,
+               title: str, report: Report) -> Song:
+    """The song, and into ``report`` everything placed or not."""
+    meter = meters[0][1]
+    end = max((p.tick for p in placings), default=0)
+    starts, lengths = bar_starts(meters, end)
+    song = Song(title=title, meter=meter, tempo=tempo, blocks=[])
+    bar_steps = meter.bar_steps
+    # A bar longer than the song's meter allows (a meter change to a longer bar) is split.
+    b_starts = []
+    for s, n in zip(starts, lengths):
+        steps = n // TICKS_PER_STEP
+        for k in range(0, steps, bar_steps):
+            b_starts.append(s + k * TICKS_PER_STEP)
+            song.blocks.append(Block(length=min(bar_steps, steps - k)))
+    order = sorted(placings, key=lambda p: (p.tick, -p.velocity, p.hitpoint))
+    for p in order:
+        tick = p.tick
+        bi = max(0, bisect.bisect_right(b_starts, tick + 1) - 1)
+        local = tick - b_starts[bi]
+        step = (local + 1) // TICKS_PER_STEP
+        off = local - step * TICKS_PER_STEP
+        at = where(tick, starts, meter)
+        block = song.blocks[bi]
+        if step >= block.length:  # past the last bar (cannot happen: bars cover the end)
+            report.issues.append(Issue(p.seconds, at, p.what, "after the song's end", p.sources))
+            continue
+        if off and not meter.allows_offsets:
+            report.issues.append(Issue(p.seconds, at, p.what, f"a triplet third in {meter}",
+                                       p.sources))
+            continue
+        if (p.hitpoint, step) in block.notes:
+            old = block.notes[(p.hitpoint, step)]
+            report.issues.append(Issue(
+                p.seconds, at, p.what, "a second hit on the same row in one 1/32 step"
+                + (" (a third apart)" if old.offset != off else ""), p.sources))
+            continue
+        grace = p.grace
+        verdict = check_note(kit, song, bi, p.hitpoint, step, off, p.velocity, None, grace,
+                             p.hihat)
+        if not verdict and grace:
+            plain = check_note(kit, song, bi, p.hitpoint, step, off, p.velocity, None, None,
+                               p.hihat)
+            if plain:
+                report.issues.append(Issue(p.seconds, at, f"{p.what} ({grace})",
+                                           f"grace note dropped: {verdict.reason}",
+                                           p.sources - 1))
+                report.placed += 1
+                block.notes[(p.hitpoint, step)] = Note(p.velocity, off, None, None, p.hihat)
+                continue
+        if not verdict:
+            report.issues.append(Issue(p.seconds, at, p.what, verdict.reason, p.sources))
+            continue
+        block.notes[(p.hitpoint, step)] = Note(p.velocity, off, None, grace, p.hihat)
+        report.placed += p.sources
+        report.flams += grace == "flam"
+        report.drags += grace == "drag"
+    share_repeats(song)
+    report.blocks = len(song.blocks)
+    report.distinct_blocks = len({id(b) for b in song.blocks})
+    return song
+
+
+def _block_key(b: Block) -> tuple:
+    return (b.length, tuple(sorted(
+        (h, s, n.velocity, n.offset, n.hand, n.grace, n.hihat) for (h, s), n in b.notes.items())))
+
+
+def share_repeats(song: Song) -> None:
+    """Bars that repeat an earlier bar note for note become that same block (one object,
+    one name); blocks are named A, B, ... in order of first appearance."""
+    first: dict[tuple, Block] = {}
+    out = []
+    for b in song.blocks:
+        key = _block_key(b)
+        if key not in first:
+            b.name = _letters(len(first))
+            first[key] = b
+        out.append(first[key])
+    song.blocks = out
+
+
+def _letters(i: int) -> str:
+    s = ""
+    i += 1
+    while i:
+        i, r = divmod(i - 1, 26)
+        s = chr(65 + r) + s
+    return s
