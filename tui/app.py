@@ -87,13 +87,17 @@ class DrumtutorApp(App):
         Binding("f8", f"zoom({ZOOM_STEP})", "zoom in", show=False),
     ]
 
-    def __init__(self, doc: Document, transport=None, graphics: str = "halfblock",
+    def __init__(self, doc: Document, transport=None, graphics="halfblock",
                  notices: list[str] | None = None, figure=None) -> None:
         super().__init__()
         self.doc = doc
         self.figure = figure  # core.motion.figure.Figure (--drummer), None: the default
         self.transport = transport
-        self.graphics = graphics
+        # The view's protocol: a name, or what detection chose (with the cell's pixels);
+        # view_options: max_fps, low_bandwidth (the command line's --max-fps, --low-bandwidth).
+        self.graphics_setup = graphics if not isinstance(graphics, str) else None
+        self.graphics = graphics if isinstance(graphics, str) else graphics.mode
+        self.view_options: dict = {}
         self.files = Files(self)
         self.mode = "song"
         self.message = ""
@@ -122,7 +126,9 @@ class DrumtutorApp(App):
                     yield Static(SONG_KEYS, classes="keys")
                 yield KitEditor(id="kit-editor")
             if self.graphics != "none":
-                yield ViewPane(self._pose_at, id="view", figure=self.figure)
+                yield ViewPane(self._pose_at, id="view", figure=self.figure,
+                               graphics=self.graphics_setup or self.graphics,
+                               **self.view_options)
         yield Static(id="status")
         yield Footer()
 

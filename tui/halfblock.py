@@ -34,6 +34,11 @@ class HalfBlockEncoder:
 
     def strips(self, image: np.ndarray) -> list[Strip]:
         """``image``: (H, W, 3) uint8 with H even -> H/2 strips of W cells."""
+        return self.encode(image)[0]
+
+    def encode(self, image: np.ndarray) -> tuple[list[Strip], np.ndarray]:
+        """The strips and each cell's key (both colours packed): comparing the keys of
+        two frames tells which cells changed."""
         h = image.shape[0] - image.shape[0] % 2
         px = (image[:h].astype(np.uint32) & _MASK)
         packed = (px[..., 0] << 16) | (px[..., 1] << 8) | px[..., 2]
@@ -50,7 +55,22 @@ class HalfBlockEncoder:
                 run_key, run = k, 1
             segments.append(Segment(UPPER_HALF * run, self._style(run_key)))
             out.append(Strip(segments, len(row)))
-        return out
+        return out, keys
+
+
+def changed_spans(before: np.ndarray | None, after: np.ndarray) -> list[tuple[int, int, int]] | None:
+    """(row, first, last) of the cells that differ between two frames' keys; None when
+    the frames are not comparable (first frame, new size): redraw everything."""
+    if before is None or before.shape != after.shape:
+        return None
+    diff = before != after
+    rows = np.flatnonzero(diff.any(axis=1))
+    if len(rows) == 0:
+        return []
+    d = diff[rows]
+    first = d.argmax(axis=1)
+    last = d.shape[1] - 1 - d[:, ::-1].argmax(axis=1)
+    return list(zip(rows.tolist(), first.tolist(), last.tolist()))
 
 
 def text_strips(lines: list[str], width: int) -> list[Strip]:

@@ -1,24 +1,57 @@
-"""The 3D view pane: frames from ``core.render.worker.ViewportWorker`` drawn as
-half-blocks. The worker renders off the UI thread and always the newest requested time
-(older requests are dropped), and converts each frame to strips there too; this widget
-only swaps the finished strips in."""
+"""The 3D view pane: frames from ``core.render.worker.ViewportWorker`` drawn with the
+best image protocol the terminal offers (``core.render.encode.detect``):
+
+- **half-blocks**: two pixels a cell; only the cells that changed since the last frame
+  are repainted (the strips are diffed on the render thread);
+- **kitty**: the frame at up to the pane's pixel size, sent under one image id with a
+  virtual placement; the pane's cells hold Unicode placeholders naming that id, written
+  once (a resize or a mode switch deletes the image and writes them anew);
+- **sixel**: the frame at the pane's pixel size written at the pane's corner; whenever
+  Textual repaints the pane's cells (which erases a sixel) the last frame is written
+  again.
+
+The worker renders off the UI thread, always the newest requested time, and encodes
+there too; this widget swaps the strips in and writes the image bytes (through the
+app's driver, in order with Textual's own output). A ``FrameBudget`` spaces the frames
+so the bytes written stay within the link's budget (``--max-fps``, ``--low-bandwidth``).
+"""
 from __future__ import annotations
 
+import os
+import time
 from typing import Any
 
+from rich.color import Color
+from rich.segment import Segment
+from rich.style import Style
+from textual.geometry import Region
 from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
 
 from core.motion.pose import PoseSource
-from tui.halfblock import HalfBlockEncoder, text_strips
+from core.render.encode import kitty, sixel
+from core.render.encode.detect import Graphics
+from core.render.worker import FrameBudget
+from tui.halfblock import HalfBlockEncoder, changed_spans, text_strips
+
+# Bytes per second the view may write (SPEC of issue 10: ≤ 150 KB/s half-blocks, ≤ 1 MB/s
+# images), and a quarter of that on a low-bandwidth link.
+BUDGET = {"halfblock": 120_000, "kitty": 900_000, "sixel": 900_000}
+LOW_BANDWIDTH = 0.25
+MAX_FPS = 15.0
+MAX_PIXELS = 640 * 360  # an image frame's pixels at most (kitty scales it to the pane)
 
 
 class FrameReady(Message):
-    def __init__(self, time: float, strips: list[Strip]) -> None:
+    def __init__(self, time: float, strips: list[Strip] | None, payload: str | None,
+                 spans: list[tuple[int, int, int]] | None, size: tuple[int, int]) -> None:
         super().__init__()
         self.time = time
-        self.strips = strips
+        self.strips = strips      # None: keep the strips (kitty placeholders, sixel blanks)
+        self.payload = payload    # image bytes to write, or None
+        self.spans = spans        # half-blocks: the cells that changed; None: all
+        self.size = size          # (cols, rows) the frame was made for
 
 
 class ViewPane(Widget):
@@ -26,24 +59,61 @@ class ViewPane(Widget):
     ViewPane { width: 1fr; height: 1fr; min-width: 20; }
     """
 
-    def __init__(self, pose_at: PoseSource, figure=None, **kwargs) -> None:
+    def __init__(self, pose_at: PoseSource, figure=None, graphics: Graphics | str = "halfblock",
+                 max_fps: float | None = None, low_bandwidth: bool = False, **kwargs) -> None:
         super().__init__(**kwargs)
         self.pose_at = pose_at
         self.figure = figure  # core.motion.figure.Figure (--drummer), None: the default
+        self.setup = graphics if isinstance(graphics, Graphics) else Graphics(graphics)
+        self.mode = self.setup.mode if self.setup.mode != "none" else "halfblock"
+        self.max_fps = max_fps or MAX_FPS
+        self.low_bandwidth = low_bandwidth
         self.strips: list[Strip] = []
         self.frame_time: float | None = None
         self.frames = 0
+        self.bytes_written = 0     # image bytes and half-block cells written (estimated)
         self.worker = None
+        self.sink = None           # writes to the terminal; default: the app's driver
+        self.image_id = 16 + os.getpid() % 216  # an 8-bit colour: survives 256-colour mode
         self._encoder = HalfBlockEncoder()
+        self._keys = None
         self._cells = (0, 0)
+        self._pixels = (0, 0)
+        self._last_payload: str | None = None
+        self._pending: float | None = None
+        self._timer = None
+        self._resend_queued = False
+        self.budget = self._new_budget()
+
+    # ---- set-up --------------------------------------------------------------------------
+    def _new_budget(self) -> FrameBudget:
+        rate = BUDGET[self.mode] * (LOW_BANDWIDTH if self.low_bandwidth else 1.0)
+        return FrameBudget(rate, max_fps=self.max_fps)
+
+    def _cells_now(self) -> tuple[int, int]:
+        return max(8, self.size.width), max(4, self.size.height)
+
+    def pixel_size(self, cols: int, rows: int) -> tuple[int, int]:
+        """The frame's pixels for ``cols`` x ``rows`` cells in the current mode."""
+        if self.mode == "halfblock":
+            return cols, rows * 2
+        cw, ch = self.setup.cell
+        w, h = cols * cw, rows * ch
+        area = MAX_PIXELS * self.budget.scale ** 2
+        if w * h > area:
+            f = (area / (w * h)) ** 0.5
+            w, h = int(w * f), int(h * f)
+        return max(8, w), max(6, h)
 
     def start(self, kit) -> None:
         from core.render.loading import load_drummer
         from core.render.worker import ViewportWorker
 
-        cols, rows = max(8, self.size.width), max(4, self.size.height)
+        cols, rows = self._cells_now()
         self._cells = (cols, rows)
-        self.worker = ViewportWorker(cols, rows * 2, self._pose, cols=cols, rows=rows,
+        self._pixels = self.pixel_size(cols, rows)
+        self._reset_strips()
+        self.worker = ViewportWorker(*self._pixels, self._pose, cols=cols, rows=rows,
                                      on_frame=self._on_frame)
         self.worker.start()
         self.worker.set_kit(kit)
@@ -53,40 +123,185 @@ class ViewPane(Widget):
     def _pose(self, t: float):
         return self.pose_at(t)
 
-    def _on_frame(self, t: float, frame: Any) -> None:
-        """On the render thread: encode, then hand the strips to the UI thread."""
-        cols, _ = self._cells
-        strips = (self._encoder.strips(frame.image) if frame.image is not None
-                  else text_strips(frame.text or [], cols))
-        self.post_message(FrameReady(t, strips))
+    def _reset_strips(self) -> None:
+        """The cells for the mode: placeholders (kitty), blanks (sixel), or none yet."""
+        cols, rows = self._cells
+        self._keys = None
+        if self.mode == "kitty":
+            style = Style(color=Color.from_ansi(self.image_id))
+            lines = kitty.placeholder_lines(min(cols, kitty.MAX_CELLS), min(rows, kitty.MAX_CELLS))
+            self.strips = [Strip([Segment(line, style)], min(cols, kitty.MAX_CELLS))
+                           for line in lines]
+        elif self.mode == "sixel":
+            self.strips = [Strip.blank(cols)] * rows
+        else:
+            self.strips = []
 
+    # ---- on the render thread ------------------------------------------------------------
+    def _on_frame(self, t: float, frame: Any) -> None:
+        cols, rows = self._cells
+        if frame.image is None:  # no OpenGL: the text schematic, whatever the mode
+            self.post_message(FrameReady(t, text_strips(frame.text or [], cols), None, None,
+                                         (cols, rows)))
+            return
+        image = frame.image
+        if self.mode == "kitty":
+            wrap = kitty.tmux_passthrough if self.setup.passthrough else None
+            payload = kitty.frame(image, self.image_id, min(cols, kitty.MAX_CELLS),
+                                  min(rows, kitty.MAX_CELLS), wrap=wrap)
+            self.post_message(FrameReady(t, None, payload, None, (cols, rows)))
+        elif self.mode == "sixel":
+            self.post_message(FrameReady(t, None, sixel.encode(image), None, (cols, rows)))
+        else:
+            strips, keys = self._encoder.encode(image)
+            spans = changed_spans(self._keys, keys)
+            self._keys = keys
+            self.post_message(FrameReady(t, strips, None, spans, (cols, rows)))
+
+    # ---- on the UI thread ----------------------------------------------------------------
     def on_frame_ready(self, message: FrameReady) -> None:
-        # Drop frames older than what is shown (the newest always wins).
-        self.strips = message.strips
+        if message.size != self._cells:
+            return  # made for the size before a resize
         self.frame_time = message.time
         self.frames += 1
-        self.refresh()
+        now = time.monotonic()
+        if message.payload is not None:
+            self._last_payload = message.payload
+            n = self._write_image()
+            self.budget.record(n, now)
+            return
+        if message.strips is None:
+            return
+        text_frame = self.mode != "halfblock"
+        self.strips = message.strips
+        if message.spans is None or text_frame:
+            self.refresh()
+            self.budget.record(_strips_bytes(self.strips, None), now)
+        else:
+            regions = [Region(a, y, b - a + 1, 1) for y, a, b in message.spans]
+            if regions:
+                self.refresh(*regions)
+            self.budget.record(_strips_bytes(self.strips, message.spans), now)
+
+    def _write(self, data: str) -> None:
+        if self.sink is not None:
+            self.sink(data)
+            return
+        driver = getattr(self.app, "_driver", None)
+        if driver is not None:
+            driver.write(data)
+            driver.flush()
+
+    def _write_image(self) -> int:
+        """Write the last image frame; returns the bytes written (0 when hidden)."""
+        payload = self._last_payload
+        if payload is None or not self.screen.is_active or not self.display:
+            return 0
+        if self.mode == "sixel":
+            region = self.content_region
+            data = f"\x1b7\x1b[{region.y + 1};{region.x + 1}H{payload}\x1b8"
+        else:
+            data = payload
+        self._write(data)
+        self.bytes_written += len(data)
+        return len(data)
+
+    def render_line(self, y: int) -> Strip:
+        if self.mode == "sixel" and y == 0 and not self._resend_queued:
+            # Textual is repainting the pane's cells, which erases the sixel: draw it again.
+            self._resend_queued = True
+            self.call_after_refresh(self._resend)
+        if y < len(self.strips):
+            return self.strips[y].crop(0, self.size.width)
+        return Strip.blank(self.size.width)
+
+    def _resend(self) -> None:
+        self._resend_queued = False
+        self._write_image()
 
     def on_resize(self, event) -> None:
-        cols, rows = max(8, self.size.width), max(4, self.size.height)
-        if self.worker is not None and (cols, rows) != self._cells:
-            self._cells = (cols, rows)
-            self.worker.resize(cols, rows * 2, cols, rows)
+        cells = self._cells_now()
+        if self.worker is not None and cells != self._cells:
+            self._reconfigure(cells)
+
+    def _reconfigure(self, cells: tuple[int, int]) -> None:
+        if self.mode == "kitty":
+            self._delete_image()
+        self._cells = cells
+        self._pixels = self.pixel_size(*cells)
+        self._last_payload = None
+        self._reset_strips()
+        self.refresh()
+        if self.worker is not None:
+            self.worker.resize(*self._pixels, *cells)
+
+    def set_mode(self, mode: str) -> None:
+        """Switch the protocol (the kitty image is deleted when leaving kitty)."""
+        if mode == self.mode:
+            return
+        if self.mode == "kitty":
+            self._delete_image()
+        self.mode = mode
+        self.budget = self._new_budget()
+        self._reconfigure(self._cells_now())
+
+    def _delete_image(self) -> None:
+        cmd = kitty.delete(self.image_id)
+        self._write(kitty.tmux_passthrough(cmd) if self.setup.passthrough else cmd)
 
     def request(self, t: float) -> None:
-        if self.worker is not None:
+        """Ask for the frame at ``t``, now if the budget allows, else as soon as it does
+        (the newest time wins)."""
+        if self.worker is None:
+            return
+        now = time.monotonic()
+        if self.budget.ready(now):
+            self._pending = None
             self.worker.request(t)
+            self._check_resolution()
+            return
+        self._pending = t
+        if self._timer is None:
+            delay = max(0.005, self.budget.interval - (now - self.budget._last))
+            self._timer = self.set_timer(delay, self._flush)
+
+    def _flush(self) -> None:
+        self._timer = None
+        if self._pending is not None:
+            t, self._pending = self._pending, None
+            self.request(t)
+
+    def _check_resolution(self) -> None:
+        """Follow the budget's resolution (image modes): a new pixel size when it moved."""
+        if self.mode == "halfblock" or self.worker is None:
+            return
+        pixels = self.pixel_size(*self._cells)
+        if abs(pixels[0] - self._pixels[0]) > self._pixels[0] * 0.1:
+            self._pixels = pixels
+            self.worker.resize(*pixels, *self._cells)
 
     @property
     def error(self) -> BaseException | None:
         return self.worker.error if self.worker is not None else None
 
-    def render_line(self, y: int) -> Strip:
-        if y < len(self.strips):
-            return self.strips[y].crop(0, self.size.width)
-        return Strip.blank(self.size.width)
+    def on_unmount(self) -> None:
+        self.stop()
 
     def stop(self) -> None:
+        if self.mode == "kitty" and self._last_payload is not None:
+            self._delete_image()  # the terminal keeps images until told: not after we exit
+            self._last_payload = None
         if self.worker is not None:
             self.worker.stop()
             self.worker = None
+
+
+def _strips_bytes(strips: list[Strip], spans) -> int:
+    """About what Textual writes for these cells: each segment's text and its colours."""
+    if spans is None:
+        return sum(len(seg.text) * 3 + 40 for strip in strips for seg in strip)
+    total = 0
+    for y, a, b in spans:
+        if y < len(strips):
+            total += 10 + sum(len(seg.text) * 3 + 40 for seg in strips[y].crop(a, b + 1))
+    return total

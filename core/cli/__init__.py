@@ -32,7 +32,22 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
         "--graphics",
         choices=["kitty", "sixel", "halfblock", "none"],
         default=None,
-        help="how the 3D view is drawn in the terminal (default: detect)",
+        help="how the 3D view is drawn in the terminal (default: $DRUMTUTOR_GRAPHICS, else "
+        "the best the terminal answers it offers)",
+    )
+    parser.add_argument(
+        "--max-fps",
+        type=float,
+        metavar="N",
+        default=None,
+        help="at most N view frames a second (default: $DRUMTUTOR_MAX_FPS, else 15)",
+    )
+    parser.add_argument(
+        "--low-bandwidth",
+        action="store_true",
+        default=None,
+        help="a slow link (SSH): a quarter of the view's byte budget "
+        "(also $DRUMTUTOR_LOW_BANDWIDTH=1)",
     )
     parser.add_argument(
         "--drummer",
@@ -69,7 +84,7 @@ def _positional_words(argv: list[str]) -> list[str]:
     for a in argv:
         if skip:
             skip = False
-        elif a in ("--graphics", "--drummer", "--kit"):
+        elif a in ("--graphics", "--drummer", "--kit", "--max-fps"):
             skip = True
         elif not a.startswith("-"):
             out.append(a)
@@ -96,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command is None:
             from core.cli.app import run_app
 
-            return run_app(args.path, args.graphics, args.drummer, getattr(args, "kit", None))
+            return run_app(args.path, args.graphics, args.drummer, getattr(args, "kit", None),
+                           max_fps=args.max_fps, low_bandwidth=args.low_bandwidth)
         return int(args.func(args) or 0)
     except DrumtutorError as exc:
         print(f"drumtutor: {exc}", file=sys.stderr)

@@ -12,7 +12,8 @@ from core import paths
 
 
 def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
-            kit_path: str | None = None) -> int:
+            kit_path: str | None = None, max_fps: float | None = None,
+            low_bandwidth: bool | None = None) -> int:
     from core.loading import file_kind, new_song_at, open_song_or_kit
     from core.song.files import MissingKit
 
@@ -51,9 +52,7 @@ def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
     notices = [str(w) for w in warnings] + notices
     if kind == "song" and is_template(source):
         notices.append(f"{source.name} is a shipped demo: a template (saving asks a new name)")
-    if graphics in ("kitty", "sixel"):
-        notices.append(f"{graphics} output is not built yet: the view uses half-blocks")
-        graphics = "halfblock"
+    setup, view_options = view_settings(graphics, max_fps, low_bandwidth, notices)
     song_path = source.resolve() if kind == "song" else None
     transport = None
     try:
@@ -64,14 +63,61 @@ def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
     except DrumtutorError as exc:
         notices.append(f"no sound: {exc}")
         transport = None
-    app = DrumtutorApp(Document(kit, song, song_path), transport, graphics or "halfblock",
+    app = DrumtutorApp(Document(kit, song, song_path), transport, setup,
                        notices=notices, figure=figure)
+    app.view_options = view_options
     try:
         app.run()
     finally:
         if transport is not None:
             transport.close()
     return 0
+
+
+def view_settings(graphics: str | None, max_fps: float | None, low_bandwidth: bool | None,
+                  notices: list[str], env=None, detect=None):
+    """The view's protocol and budget: the command line, else the settings in the
+    environment (``DRUMTUTOR_GRAPHICS``, ``DRUMTUTOR_MAX_FPS``, ``DRUMTUTOR_LOW_BANDWIDTH``),
+    else what the terminal answers (asked before the app takes it)."""
+    import os
+
+    from core.errors import DrumtutorError
+    from core.render.encode.detect import MODES, Graphics
+
+    env = os.environ if env is None else env
+    wanted = graphics or env.get("DRUMTUTOR_GRAPHICS") or None
+    if wanted is not None and wanted not in MODES:
+        raise DrumtutorError(f"DRUMTUTOR_GRAPHICS={wanted}: one of {', '.join(MODES)}")
+    if max_fps is None and env.get("DRUMTUTOR_MAX_FPS"):
+        try:
+            max_fps = float(env["DRUMTUTOR_MAX_FPS"])
+        except ValueError:
+            raise DrumtutorError(f"DRUMTUTOR_MAX_FPS={env['DRUMTUTOR_MAX_FPS']}: "
+                                 "a number of frames a second") from None
+    if max_fps is not None and not 0.5 <= max_fps <= 60:
+        raise DrumtutorError(f"--max-fps {max_fps:g}: from 0.5 to 60")
+    if low_bandwidth is None:
+        low_bandwidth = env.get("DRUMTUTOR_LOW_BANDWIDTH", "") not in ("", "0")
+    setup = Graphics(wanted or "halfblock", why="chosen")
+    if wanted != "none" and wanted != "halfblock":
+        if detect is None:
+            from core.render.encode.detect import detect as detect_terminal
+
+            def detect():
+                try:
+                    fds = sys.stdin.fileno(), sys.stdout.fileno()
+                except (OSError, ValueError):
+                    return Graphics("halfblock", why="no terminal to ask")
+                return detect_terminal(*fds, dict(env))
+        found = detect()
+        if wanted is None:
+            setup = found
+        else:  # the user's protocol, at the cell size (and through tmux) detected
+            # In tmux, kitty commands only ever reach the terminal through passthrough.
+            setup = Graphics(wanted, found.cell, bool(env.get("TMUX")), "chosen")
+    if setup.mode in ("kitty", "sixel") or wanted is None:
+        notices.append(f"view: {setup.mode} ({setup.why})")
+    return setup, {"max_fps": max_fps, "low_bandwidth": low_bandwidth}
 
 
 def ask_for_kit(song_path: Path, missing, ask=input, say=print):

@@ -194,3 +194,50 @@ class ViewportWorker(RenderWorker):
 
     def select(self, part_id: str | None) -> None:
         self.do(lambda vp: vp.select(part_id))
+
+
+class FrameBudget:
+    """How often the view may send a frame, and at what share of its full resolution,
+    so that what it writes stays within ``bytes_per_s`` (a link's budget): the interval
+    between frames is the last frames' size over the budget, between ``1/max_fps`` and
+    ``1/min_fps``; when even ``min_fps`` would overrun it, the resolution goes down
+    (``scale``), and back up when frames fit easily. ``ready(now)`` before asking for a
+    frame; ``record(nbytes, now)`` after writing one."""
+
+    def __init__(self, bytes_per_s: float, max_fps: float = 15.0, min_fps: float = 2.0,
+                 min_scale: float = 0.35) -> None:
+        self.bytes_per_s = float(bytes_per_s)
+        self.max_fps = max(0.5, float(max_fps))
+        self.min_fps = min(float(min_fps), self.max_fps)
+        self.min_scale = min_scale
+        self.scale = 1.0
+        self._avg = 0.0          # recent bytes per frame (moving average)
+        self._last = -1e9        # when the last frame was written
+        self._sent: deque[tuple[float, int]] = deque()
+        self.frames = 0
+
+    @property
+    def interval(self) -> float:
+        by_size = self._avg / self.bytes_per_s if self.bytes_per_s > 0 else 0.0
+        return min(max(1.0 / self.max_fps, by_size), 1.0 / self.min_fps)
+
+    def ready(self, now: float) -> bool:
+        return now - self._last >= self.interval
+
+    def record(self, nbytes: int, now: float) -> None:
+        self.frames += 1
+        self._avg = nbytes if self.frames == 1 else 0.7 * self._avg + 0.3 * nbytes
+        self._last = now
+        self._sent.append((now, nbytes))
+        while self._sent and self._sent[0][0] < now - 2.0:
+            self._sent.popleft()
+        # Resolution: fit min_fps within the budget; recover when at max_fps there is room.
+        if self._avg * self.min_fps > self.bytes_per_s and self.scale > self.min_scale:
+            self.scale = max(self.min_scale, self.scale * 0.85)
+        elif self._avg * self.max_fps < 0.5 * self.bytes_per_s and self.scale < 1.0:
+            self.scale = min(1.0, self.scale * 1.1)
+
+    def rate(self, now: float) -> float:
+        """Bytes per second written over the last two seconds."""
+        recent = [n for t, n in self._sent if t >= now - 2.0]
+        return sum(recent) / 2.0

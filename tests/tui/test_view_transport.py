@@ -155,8 +155,9 @@ def test_entry_point_opens_the_app_on_a_terminal(monkeypatch):
     assert entry.run_app(str(ROOT / "songs" / "shuffle.toml"), "kitty") == 0
     assert seen["doc"].song.title == "Shuffle"
     assert seen["doc"].song_path == (ROOT / "songs" / "shuffle.toml").resolve()
-    assert seen["graphics"] == "halfblock"
-    assert any("kitty output is not built yet" in n for n in seen["notices"])
+    # The protocol asked for is used (the cell size from the terminal, here none to ask).
+    assert seen["graphics"] == "kitty"
+    assert any(n.startswith("view: kitty") for n in seen["notices"])
     assert seen["transport"] is not None
     # A kit opens with a new song that saves to the untitled path.
     assert entry.run_app(str(ROOT / "kits" / "default.toml"), "none") == 0

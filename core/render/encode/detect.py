@@ -164,11 +164,11 @@ def detect(fd_in: int, fd_out: int, env: dict[str, str] | None = None,
     try:
         rows, cols, xpx, ypx = struct.unpack(
             "HHHH", fcntl.ioctl(fd_out, termios.TIOCGWINSZ, b"\0" * 8))
-    except OSError:
+    except (OSError, termios.error):
         pass
     try:
         answers = parse_answers(query_terminal(fd_in, fd_out, timeout))
-    except OSError:
+    except (OSError, termios.error):
         answers = None
     got = answers if answers is not None and (answers.da1 is not None or answers.kitty) else None
     cell = cell_size(answers or Answers(), cols, rows, (xpx, ypx))

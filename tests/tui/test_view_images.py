@@ -1,0 +1,118 @@
+"""The view pane with terminal images: kitty frames replace each other under one id (never
+stacked) and are deleted on resize, mode switch and exit; sixel frames are written at the
+pane's corner and again after Textual repaints the pane; half-blocks repaint only what
+changed. What the pane writes is captured and decoded back to pixels."""
+from __future__ import annotations
+
+import numpy as np
+
+from core.render.encode.detect import Graphics
+from tests.encode.decoders import kitty_commands, kitty_images, sixel_image
+from tests.tui.conftest import SIZE, make_app, wait_until
+
+
+def _app(rock, mode: str):
+    app = make_app(*rock, graphics="halfblock")
+    app.graphics_setup = Graphics(mode, (8, 16))
+    return app
+
+
+async def _frames(pilot, view, n: int) -> None:
+    start = view.frames
+    for i in range(n):
+        view.request(0.1 * (i + 1))
+        await wait_until(pilot, lambda i=i: view.frames >= start + i + 1)
+
+
+async def test_kitty_frames_replace_each_other_and_are_deleted(rock):
+    app = _app(rock, "kitty")
+    written: list[str] = []
+    async with app.run_test(size=SIZE) as pilot:
+        view = app.view
+        view.sink = written.append
+        await wait_until(pilot, lambda: view.frames >= 1 and app.performance is not None)
+        if view.worker.viewport is None or not view.worker.viewport.available:
+            return  # no OpenGL here: the schematic is text in every mode (tested elsewhere)
+        view.budget.max_fps = 1000.0
+        await _frames(pilot, view, 3)
+        stream = "".join(written)
+        images = kitty_images(stream)
+        assert len(images) >= 3
+        assert {keys["i"] for keys, _ in images} == {str(view.image_id)}
+        assert all(keys["a"] == "T" and keys["U"] == "1" for keys, _ in images)
+        # The frame is the pane's pixel size (8x16 cells), within the pixel budget.
+        cols, rows = view.size.width, view.size.height
+        keys, pixels = images[-1]
+        assert (keys["c"], keys["r"]) == (str(cols), str(rows))
+        assert pixels.shape[1] * pixels.shape[0] <= 640 * 360
+        assert abs(pixels.shape[1] / pixels.shape[0] - (cols * 8) / (rows * 16)) < 0.05
+        assert pixels.std() > 5  # a picture, not a blank
+        # The cells are placeholders naming the image, written once, not per frame.
+        line = "".join(seg.text for seg in view.render_line(3))
+        assert line.startswith("\U0010EEEE")
+        # A resize deletes the image before the next one is sent.
+        written.clear()
+        await pilot.resize_terminal(100, 30)
+        await wait_until(pilot, lambda: any(k.get("a") == "d" for k, _ in kitty_commands(
+            "".join(written))))
+        # Switching to half-blocks deletes it too; exit deletes it (below).
+        written.clear()
+        view.set_mode("halfblock")
+        assert kitty_commands("".join(written))[0][0]["a"] == "d"
+        view.set_mode("kitty")
+        await _frames(pilot, view, 1)
+        written.clear()
+    deletes = [k for k, _ in kitty_commands("".join(written)) if k.get("a") == "d"]
+    assert deletes and deletes[-1]["i"] == str(view.image_id)
+
+
+async def test_sixel_frames_at_the_pane_corner_and_after_repaints(rock):
+    app = _app(rock, "sixel")
+    written: list[str] = []
+    async with app.run_test(size=SIZE) as pilot:
+        view = app.view
+        view.sink = written.append
+        await wait_until(pilot, lambda: view.frames >= 1 and app.performance is not None)
+        if view.worker.viewport is None or not view.worker.viewport.available:
+            return
+        view.budget.max_fps = 1000.0
+        await _frames(pilot, view, 2)
+        region = view.content_region
+        last = written[-1]
+        assert last.startswith(f"\x1b7\x1b[{region.y + 1};{region.x + 1}H\x1bPq")
+        assert last.endswith("\x1b\\\x1b8")
+        pixels = sixel_image(last)
+        assert pixels.shape[:2] == (region.height * 16, region.width * 8) or \
+            pixels.shape[0] * pixels.shape[1] <= 640 * 360
+        assert pixels.std() > 5
+        # A repaint of the pane (here: a full refresh) erases a sixel: it is written again.
+        n = len(written)
+        view.refresh()
+        await wait_until(pilot, lambda: len(written) > n)
+        assert written[-1] == last
+
+
+async def test_half_blocks_repaint_only_the_cells_that_changed(rock):
+    app = make_app(*rock, graphics="halfblock")
+    async with app.run_test(size=SIZE) as pilot:
+        view = app.view
+        await wait_until(pilot, lambda: view.frames >= 1 and app.performance is not None)
+        if view.worker.viewport is None or not view.worker.viewport.available:
+            return
+        regions = []
+        real = view.refresh
+
+        def spy(*r, **kw):
+            regions.append(r)
+            return real(*r, **kw)
+
+        view.refresh = spy
+        view.budget.max_fps = 1000.0
+        await _frames(pilot, view, 3)
+        partial = [r for r in regions if r]
+        assert partial, "later frames repaint regions, not the whole pane"
+        cells = sum(reg.width * reg.height for r in partial for reg in r) / len(partial)
+        assert cells < 0.6 * view.size.width * view.size.height
+        # What is shown is still the whole latest frame.
+        assert len(view.strips) == view.size.height
+        assert np.all([s.cell_length == view.size.width for s in view.strips])
