@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from core.motion.arms import stick_angle_deg
-from core.motion.collide import ARM_PARTS, LEG_PARTS, CollisionModel
+from core.motion.collide import ARM_PARTS, LEG_PARTS, CollisionModel, forward_many
 from core.motion.performance import Performance
 from core.motion.planner import unreachable_strokes
 from core.motion.rig import SHOULDER_TO_TIP_CONTACT, SIDE_PREFIX
@@ -75,6 +75,12 @@ class Sweep:
     pen: np.ndarray  # (F, P) signed penetration, m
     model: CollisionModel
     ends: tuple[np.ndarray, np.ndarray] = field(default=None)  # body capsule ends (F, C, 3)
+    # Per frame, the deepest pair of each of GROUPS: depth (F, G) and pair index (F, G).
+    group_depth: np.ndarray = field(default=None)
+    group_pair: np.ndarray = field(default=None)
+
+
+GROUPS = ("RH", "LH", "RF", "LF", "crossing", "thigh")
 
 
 def limit_violations(perf: Performance, angles: np.ndarray) -> int:
@@ -119,8 +125,13 @@ def sweep(perf: Performance, fps: float = CHECK_FPS) -> Sweep:
     times = np.arange(0.0, perf.length + 0.5 / fps, 1.0 / fps)
     poses = perf.angles_many(times)
     part, trim = model.contacts(perf.strokes, times)
-    pen = model.penetrations(poses, part, trim)
-    return Sweep(times, poses, pen, model, model.endpoints(poses))
+    ends = model.endpoints(poses)
+    pen = model.penetrations(poses, part, trim, ends)
+    limbs = _limb_pairs(model)
+    groups = [limbs[g] for g in GROUPS[:4]] + [
+        _crossing_pairs(model), model.pairs_where(body_kinds=("thigh",), kit_roles="*")]
+    depth, pair = model.group_max(pen, groups)
+    return Sweep(times, poses, pen, model, ends, depth, pair)
 
 
 def _limb_pairs(model: CollisionModel) -> dict[str, np.ndarray]:
@@ -134,6 +145,15 @@ def _limb_pairs(model: CollisionModel) -> dict[str, np.ndarray]:
                    and model.body[j].side == side)]
         out[limb] = np.array(sel, np.int64)
     return out
+
+
+def _group_argmax(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(group keys, index of the largest value in each group) for int ``keys``."""
+    if not len(keys):
+        return keys, keys
+    order = np.lexsort((values, keys))
+    last = np.r_[np.flatnonzero(np.diff(keys[order])), len(order) - 1]
+    return keys[order[last]], order[last]
 
 
 def _nearest(times: np.ndarray, at: np.ndarray) -> np.ndarray:
@@ -150,21 +170,30 @@ def check_performance(perf: Performance, fps: float = CHECK_FPS) -> tuple[list[S
     m = perf.kit.world_matrices()
     sw = sweep(perf, fps)
     model = sw.model
+    sk = perf.rig.skel
     strokes = perf.strokes
     out: list[StrokeCheck] = []
     step = 60.0 / perf.tempo / 8.0
     at_strokes = perf.angles_many(np.array([s.time for s in strokes])) if strokes else None
     ends_at = model.endpoints(at_strokes) if strokes else None
     cap = {b.name: i for i, b in enumerate(model.body)}
+    toes = {f: sk.site(f"{SIDE_PREFIX[f]}_toe_tip") for f in ("RF", "LF")}
+    pos_at, rot_at = forward_many(perf.rig, at_strokes) if strokes else (None, None)
+    where: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for i, s in enumerate(strokes):
-        a = at_strokes[i]
         tip_err = angle = hand_h = None
+        if s.hitpoint not in where:
+            where[s.hitpoint] = (perf.kit.hitpoint_world(s.hitpoint, m),
+                                 perf.kit.hitpoint_normal(s.hitpoint, m))
+        p, n = where[s.hitpoint]
         if s.limb in ("RH", "LH"):
-            butt, tip = perf.rig.stick(a, s.limb)
+            st = cap.get(f"{SIDE_PREFIX[s.limb]}_stick")
+            if st is not None:
+                butt, tip = ends_at[0][i, st], ends_at[1][i, st]
+            else:
+                butt, tip = perf.rig.stick(at_strokes[i], s.limb)
             d = (tip - butt) / np.linalg.norm(tip - butt)
             contact = tip - d * SHOULDER_TO_TIP_CONTACT if s.kind == "shoulder" else tip
-            p = perf.kit.hitpoint_world(s.hitpoint, m)
-            n = perf.kit.hitpoint_normal(s.hitpoint, m)
             tip_err = float(np.linalg.norm(contact - p))
             angle = stick_angle_deg(d, n)
             h = cap.get(f"{SIDE_PREFIX[s.limb]}_hand")
@@ -173,9 +202,9 @@ def check_performance(perf: Performance, fps: float = CHECK_FPS) -> tuple[list[S
                 hand_h = float(min((wrist - p) @ n, (fist - p) @ n))
         elif s.limb in ("RF", "LF"):
             pedal = perf.rig.foot_pedal.get(s.limb)
-            toe = perf.rig.skel.site_positions(a, perf.rig.root)[f"{SIDE_PREFIX[s.limb]}_toe_tip"]
-            p = perf.kit.hitpoint_world(s.hitpoint, m) if pedal is None else pedal
-            tip_err = float(np.linalg.norm(toe - p))
+            j, off = toes[s.limb]
+            toe = pos_at[i, j] + rot_at[i, j] @ off
+            tip_err = float(np.linalg.norm(toe - (p if pedal is None else pedal)))
         out.append(StrokeCheck(s.time, s.hitpoint, s.kind, s.limb, s.velocity, tip_err, angle, 0,
                                0, i in late or (tip_err is not None and tip_err > REACH_TOLERANCE),
                                hand_height_m=hand_h))
@@ -190,7 +219,7 @@ def check_performance(perf: Performance, fps: float = CHECK_FPS) -> tuple[list[S
     # Every frame: charged to the nearest stroke of the limb concerned.
     times = sw.times
     hand_idx = np.array([i for i, s in enumerate(strokes) if s.limb in ("RH", "LH")], int)
-    cross = (sw.pen[:, _crossing_pairs(model)] > 0.0).any(axis=1)
+    cross = sw.group_depth[:, GROUPS.index("crossing")] > 0.0
     fviol = _violations(perf, sw.poses)
     if len(hand_idx):
         k = hand_idx[_nearest(times, np.array([strokes[i].time for i in hand_idx]))]
@@ -201,28 +230,22 @@ def check_performance(perf: Performance, fps: float = CHECK_FPS) -> tuple[list[S
         for i in hand_idx:
             out[i].limit_violations += int(viol_acc[i])
             out[i].crossings += int(cross_acc[i])
-    limb_pairs = _limb_pairs(model)
-    for limb, pairs in limb_pairs.items():
+    for g, limb in enumerate(GROUPS[:4]):
         idx = np.array([i for i, s in enumerate(strokes) if s.limb == limb], int)
-        if not len(idx) or not len(pairs):
+        if not len(idx):
             continue
-        sub = sw.pen[:, pairs]
-        best = sub.argmax(axis=1)
-        depth = sub[np.arange(len(times)), best]
+        depth, pair = sw.group_depth[:, g], sw.group_pair[:, g]
         k = _nearest(times, np.array([strokes[i].time for i in idx]))
-        for n, i in enumerate(idx):
-            sel = np.flatnonzero(k == n)
-            if not len(sel):
-                continue
-            f = sel[int(np.argmax(depth[sel]))]
-            if depth[f] > 0.0:
+        groups, frames = _group_argmax(k, depth)
+        for n, f in zip(groups, frames):
+            if depth[f] > 0.0 and pair[f] >= 0:
+                i = idx[n]
                 out[i].collision_mm = float(depth[f]) * 1000.0
-                out[i].collision_pair = model.pair_names[pairs[best[f]]]
+                out[i].collision_pair = model.pair_names[pair[f]]
                 out[i].collision_time = float(times[f])
     # Thigh clearance near every stroke.
-    thighs = model.pairs_where(body_kinds=("thigh",), kit_roles="*")
-    if len(thighs):
-        clear = -sw.pen[:, thighs].max(axis=1)
+    clear = -sw.group_depth[:, GROUPS.index("thigh")].astype(float)
+    if len(times) and np.isfinite(clear).all():
         k = _nearest(times, np.array([s.time for s in strokes]))
         per = np.full(len(strokes), np.inf)
         np.minimum.at(per, k, clear)
@@ -270,9 +293,7 @@ def _speeds(perf: Performance, sw: Sweep, out: list[StrokeCheck]) -> None:
         j_best = w.argmax(axis=1)
         wmax = w[np.arange(len(w)), j_best]
         # The fastest interval of each group (by the stroke it goes into).
-        order = np.lexsort((wmax, into))
-        last = order[np.r_[np.flatnonzero(np.diff(into[order])), len(order) - 1]]
-        for k in last:
+        for k in _group_argmax(into, wmax)[1]:
             n = into[k]
             i = idx[n]
             out[i].joint_speed_dps = float(math.degrees(wmax[k]))
@@ -344,12 +365,12 @@ def summarize(checks: list[StrokeCheck], sw: Sweep | None = None,
         out["max_penetration_pair"] = cols[0]["pair"] if cols else None
         out["max_penetration_time"] = cols[0]["time"] if cols else None
         out["collisions"] = cols
-        thighs = sw.model.pairs_where(body_kinds=("thigh",), kit_roles="*")
-        if len(thighs) and len(sw.times):
-            sub = sw.pen[:, thighs]
-            f, p = np.unravel_index(int(np.argmax(sub)), sub.shape)
-            out["min_thigh_clearance_mm"] = round(-float(sub[f, p]) * 1000.0, 2)
-            out["min_thigh_clearance_pair"] = sw.model.pair_names[thighs[p]]
+        depth = sw.group_depth[:, GROUPS.index("thigh")] if len(sw.times) else np.zeros(0)
+        if len(depth) and np.isfinite(depth).all():
+            f = int(np.argmax(depth))
+            out["min_thigh_clearance_mm"] = round(-float(depth[f]) * 1000.0, 2)
+            out["min_thigh_clearance_pair"] = sw.model.pair_names[
+                sw.group_pair[f, GROUPS.index("thigh")]]
         else:
             out["min_thigh_clearance_mm"] = None
             out["min_thigh_clearance_pair"] = None

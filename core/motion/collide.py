@@ -14,7 +14,8 @@ Shapes (all in the kit frame, metres):
 
 ``CollisionModel.penetrations(poses, ...)`` returns, per frame and per *pair*, the signed
 penetration depth in metres: positive where two shapes overlap, negative the clearance
-between them (pairs farther apart than ``CULL`` report ``-CULL``). A capsule against a
+between them (pairs farther apart than ``CULL`` report ``-CULL``). The broad phase is two
+boxes deep: a capsule's box over a window of frames against a shape's, then per frame. A capsule against a
 convex solid is ``radius - min over the axis of the solid's signed distance``; that
 function is convex along the axis, so a golden-section search finds its minimum.
 
@@ -35,8 +36,8 @@ from numba import njit
 
 from core.ik import fk
 from core.kit.model import Kit
-from core.motion.rig import SHOULDER_TO_TIP_CONTACT, DrummerRig
 from core.motion.pedals import pedal_shape
+from core.motion.rig import SHOULDER_TO_TIP_CONTACT, DrummerRig
 
 CAPSULE, CYLINDER = 0, 1
 # The arms' and sticks' radii are those clearance.RADII keeps apart, so a "crossing" means
@@ -44,10 +45,11 @@ CAPSULE, CYLINDER = 0, 1
 STICK_RADIUS = 0.0072  # the drummer's stick shaft (~1.5 cm diameter)
 UPPER_ARM_RADIUS = 0.045
 FOREARM_RADIUS = 0.04
-CULL = 0.10  # m: pairs whose bounds are farther apart than this report -CULL
+CULL = 0.05  # m: pairs whose bounds are farther apart than this report -CULL
 TIP_CONTACT_ALLOWANCE = 0.004  # m beyond the stick's own radius the tip may rest in a head
 CONTACT_WINDOW = 0.012  # s either side of an impact where the contact allowance applies
 EDGE_TRIM = 0.03  # m: an edge stroke's stick is measured up to this far before its contact
+WINDOW = 16  # frames per window of the broad phase's first level
 GOLDEN_ITERS = 14  # golden-section steps: 0.618^14 of the axis ~ 0.5 mm on a stick
 DEFAULT_HEIGHT = 1.75  # the default drummer; other figures' radii scale with height
 
@@ -431,20 +433,22 @@ class CollisionModel:
         return ea, eb
 
     def penetrations(self, poses: np.ndarray, contact_part: np.ndarray | None = None,
-                     contact_trim: np.ndarray | None = None) -> np.ndarray:
+                     contact_trim: np.ndarray | None = None,
+                     ends: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """Signed penetration (F, P) float32 in metres of every pair at every pose (F, J, 3).
 
         ``contact_part (F, 2)`` int: per frame, the index (into ``kit_parts``) of the part
         the right / left stick is touching by design (-1 none); ``contact_trim (F, 2)``:
         how far back from the tip the stick's contact with it is (0 tip strokes,
-        ``SHOULDER_TO_TIP_CONTACT`` edge strokes). ``contacts`` makes both from strokes."""
+        ``SHOULDER_TO_TIP_CONTACT`` edge strokes). ``contacts`` makes both from strokes.
+        ``ends``: ``endpoints(poses)`` when the caller has them already."""
         poses = np.ascontiguousarray(poses, float).reshape(-1, len(self.rig.skel), 3)
         n = len(poses)
         if contact_part is None:
             contact_part = np.full((n, 2), -1, np.int32)
         if contact_trim is None:
             contact_trim = np.zeros((n, 2))
-        ea, eb = self.endpoints(poses)
+        ea, eb = self.endpoints(poses) if ends is None else ends
         a = self._arrays
         out = np.empty((n, len(self.pairs)), np.float32)
         _penetrations(ea, eb, a["br"], a["bside"], self.pairs, self.pair_kind, a["kk"], a["ka"],
@@ -452,6 +456,23 @@ class CollisionModel:
                       np.ascontiguousarray(contact_part, np.int32),
                       np.ascontiguousarray(contact_trim, float), out)
         return out
+
+    def group_max(self, pen: np.ndarray, groups: list[np.ndarray]
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """Per frame and group of pairs (each an array of pair indices): the deepest
+        penetration (F, G) and the pair giving it (F, G; -1 for an empty group), in one
+        pass over ``pen (F, P)``."""
+        member = [[] for _ in range(pen.shape[1])]
+        for g, sel in enumerate(groups):
+            for p in np.asarray(sel, np.int64):
+                member[int(p)].append(g)
+        ptr = np.zeros(pen.shape[1] + 1, np.int64)
+        ptr[1:] = np.cumsum([len(m) for m in member])
+        flat = np.array([g for m in member for g in m], np.int64)
+        best = np.full((pen.shape[0], len(groups)), -np.inf, np.float32)
+        arg = np.full((pen.shape[0], len(groups)), -1, np.int64)
+        _group_max(np.ascontiguousarray(pen, np.float32), ptr, flat, best, arg)
+        return best, arg
 
     def contacts(self, strokes, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(contact_part, contact_trim)`` for ``penetrations`` at ``times`` (F,): within
@@ -512,6 +533,18 @@ def _body_ends(parent, offset, poses, root_rot, root_pos, bj, bo, ea, eb):
                         eb[f, c, i] = v
 
 
+@njit(cache=True)
+def _group_max(pen, ptr, flat, best, arg):
+    for f in range(pen.shape[0]):
+        for p in range(pen.shape[1]):
+            v = pen[f, p]
+            for k in range(ptr[p], ptr[p + 1]):
+                g = flat[k]
+                if v > best[f, g]:
+                    best[f, g] = v
+                    arg[f, g] = p
+
+
 @njit(cache=True, inline="always")
 def _clamp01(x):
     return 0.0 if x < 0.0 else (min(x, 1.0))
@@ -568,11 +601,15 @@ def _cyl_sd(x0, x1, x2, c0, c1, c2, n0, n1, n2, radius, half):
 
 
 @njit(cache=True)
-def segment_cylinder_sd(p0, p1, p2, q0, q1, q2, c0, c1, c2, n0, n1, n2, radius, half):
+def segment_cylinder_sd(p0, p1, p2, q0, q1, q2, c0, c1, c2, n0, n1, n2, radius, half,
+                        enough=math.inf):
     """Least signed distance of the points of segment p-q to a capped cylinder: golden
-    section on a convex function of the segment parameter."""
+    section on a convex function of the segment parameter. The search stops early once
+    the least distance is surely above ``enough`` (the distance is 1-Lipschitz, so inside
+    the bracket it is at most the segment's length times the bracket's width lower)."""
     g = 0.6180339887498949
     lo, hi = 0.0, 1.0
+    length = math.sqrt((q0 - p0) ** 2 + (q1 - p1) ** 2 + (q2 - p2) ** 2)
     t1 = hi - g * (hi - lo)
     t2 = lo + g * (hi - lo)
     f1 = _cyl_sd(p0 + (q0 - p0) * t1, p1 + (q1 - p1) * t1, p2 + (q2 - p2) * t1,
@@ -580,6 +617,8 @@ def segment_cylinder_sd(p0, p1, p2, q0, q1, q2, c0, c1, c2, n0, n1, n2, radius, 
     f2 = _cyl_sd(p0 + (q0 - p0) * t2, p1 + (q1 - p1) * t2, p2 + (q2 - p2) * t2,
                  c0, c1, c2, n0, n1, n2, radius, half)
     for _ in range(GOLDEN_ITERS):
+        if min(f1, f2) - length * (hi - lo) > enough:
+            return min(f1, f2) - length * (hi - lo)
         if f1 < f2:
             hi = t2
             t2, f2 = t1, f1
@@ -600,48 +639,98 @@ def segment_cylinder_sd(p0, p1, p2, q0, q1, q2, c0, c1, c2, n0, n1, n2, radius, 
 
 
 @njit(cache=True)
+def _window_boxes(ea, eb, br, f0, f1, lo, hi):
+    """Each capsule's box over frames f0..f1 (its swept volume lies inside)."""
+    for c in range(ea.shape[1]):
+        for a in range(3):
+            mn = min(ea[f0, c, a], eb[f0, c, a])
+            mx = max(ea[f0, c, a], eb[f0, c, a])
+            for f in range(f0 + 1, f1):
+                mn = min(mn, ea[f, c, a], eb[f, c, a])
+                mx = max(mx, ea[f, c, a], eb[f, c, a])
+            lo[c, a] = mn - br[c]
+            hi[c, a] = mx + br[c]
+
+
+@njit(cache=True, inline="always")
+def _apart(lo, hi, i, lo2, hi2, j):
+    """Boxes more than CULL apart along some axis."""
+    return (lo[i, 0] - CULL > hi2[j, 0] or hi[i, 0] + CULL < lo2[j, 0]
+            or lo[i, 1] - CULL > hi2[j, 1] or hi[i, 1] + CULL < lo2[j, 1]
+            or lo[i, 2] - CULL > hi2[j, 2] or hi[i, 2] + CULL < lo2[j, 2])
+
+
+@njit(cache=True)
 def _penetrations(ea, eb, br, bside, pairs, pair_kind, kk, ka, kb, kr, kh, kpart, klo, khi,
                   contact_part, contact_trim, out):
+    """Two-level broad phase: a pair whose boxes over a window of WINDOW frames are CULL
+    apart is skipped for the whole window; else each frame is tested, box then shape."""
     n = ea.shape[0]
-    for f in range(n):
+    nc = ea.shape[1]
+    lo = np.empty((nc, 3))
+    hi = np.empty((nc, 3))
+    # A capsule that has not moved since the last frame (the trunk and the legs, mostly)
+    # gives the same answers again, except a stick, whose contacts come and go.
+    still = np.zeros((n, nc), np.bool_)
+    for f in range(1, n):
+        for c in range(nc):
+            same = bside[c] < 0
+            for a in range(3):
+                if ea[f, c, a] != ea[f - 1, c, a] or eb[f, c, a] != eb[f - 1, c, a]:
+                    same = False
+            still[f, c] = same
+    for f0 in range(0, n, WINDOW):
+        f1 = min(n, f0 + WINDOW)
+        _window_boxes(ea, eb, br, f0, f1, lo, hi)
         for p in range(pairs.shape[0]):
             i = pairs[p, 0]
             j = pairs[p, 1]
-            p0, p1, p2 = ea[f, i, 0], ea[f, i, 1], ea[f, i, 2]
-            q0, q1, q2 = eb[f, i, 0], eb[f, i, 1], eb[f, i, 2]
-            r = br[i]
-            if pair_kind[p] == 1:
-                d = segment_distance(p0, p1, p2, q0, q1, q2, ea[f, j, 0], ea[f, j, 1],
-                                     ea[f, j, 2], eb[f, j, 0], eb[f, j, 1], eb[f, j, 2])
-                out[f, p] = r + br[j] - d
+            body = pair_kind[p] == 1
+            if (_apart(lo, hi, i, lo, hi, j) if body else _apart(lo, hi, i, klo, khi, j)):
+                for f in range(f0, f1):
+                    out[f, p] = -CULL
                 continue
-            # Broad phase: the capsule's box against the shape's, CULL apart or more.
-            m = CULL + r
-            if (min(p0, q0) - m > khi[j, 0] or max(p0, q0) + m < klo[j, 0]
-                    or min(p1, q1) - m > khi[j, 1] or max(p1, q1) + m < klo[j, 1]
-                    or min(p2, q2) - m > khi[j, 2] or max(p2, q2) + m < klo[j, 2]):
-                out[f, p] = -CULL
-                continue
-            allowance = 0.0
-            h = bside[i]
-            if h >= 0 and contact_part[f, h] == kpart[j]:
-                # The stick on the part it strikes: the tip rests on it; an edge stroke's
-                # tip reaches past the rim or edge, so measure the stick up to its contact.
-                allowance = r + TIP_CONTACT_ALLOWANCE
-                trim = contact_trim[f, h]
-                if trim > 0.0:
-                    d0, d1, d2 = q0 - p0, q1 - p1, q2 - p2
-                    length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                    u = max(0.0, 1.0 - (trim + EDGE_TRIM) / max(length, 1e-9))
-                    q0, q1, q2 = p0 + d0 * u, p1 + d1 * u, p2 + d2 * u
-            if kk[j] == 0:
-                d = segment_distance(p0, p1, p2, q0, q1, q2, ka[j, 0], ka[j, 1], ka[j, 2],
-                                     kb[j, 0], kb[j, 1], kb[j, 2])
-                pen = r + kr[j] - d
-            else:
-                sd = segment_cylinder_sd(p0, p1, p2, q0, q1, q2, ka[j, 0], ka[j, 1], ka[j, 2],
-                                         kb[j, 0], kb[j, 1], kb[j, 2], kr[j], kh[j])
-                pen = r - sd
-            if allowance > 0.0:
-                pen = max(pen - allowance, 0.0) if pen > 0.0 else pen
-            out[f, p] = max(pen, -CULL)
+            for f in range(f0, f1):
+                if f > 0 and still[f, i] and (not body or still[f, j]):
+                    out[f, p] = out[f - 1, p]
+                    continue
+                p0, p1, p2 = ea[f, i, 0], ea[f, i, 1], ea[f, i, 2]
+                q0, q1, q2 = eb[f, i, 0], eb[f, i, 1], eb[f, i, 2]
+                r = br[i]
+                if body:
+                    d = segment_distance(p0, p1, p2, q0, q1, q2, ea[f, j, 0], ea[f, j, 1],
+                                         ea[f, j, 2], eb[f, j, 0], eb[f, j, 1], eb[f, j, 2])
+                    out[f, p] = max(r + br[j] - d, -CULL)
+                    continue
+                # This frame's box against the shape's, CULL apart or more.
+                m = CULL + r
+                if (min(p0, q0) - m > khi[j, 0] or max(p0, q0) + m < klo[j, 0]
+                        or min(p1, q1) - m > khi[j, 1] or max(p1, q1) + m < klo[j, 1]
+                        or min(p2, q2) - m > khi[j, 2] or max(p2, q2) + m < klo[j, 2]):
+                    out[f, p] = -CULL
+                    continue
+                allowance = 0.0
+                h = bside[i]
+                if h >= 0 and contact_part[f, h] == kpart[j]:
+                    # The stick on the part it strikes: the tip rests on it; an edge
+                    # stroke's tip reaches past the rim or edge: measure up to its contact.
+                    allowance = r + TIP_CONTACT_ALLOWANCE
+                    trim = contact_trim[f, h]
+                    if trim > 0.0:
+                        d0, d1, d2 = q0 - p0, q1 - p1, q2 - p2
+                        length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                        u = max(0.0, 1.0 - (trim + EDGE_TRIM) / max(length, 1e-9))
+                        q0, q1, q2 = p0 + d0 * u, p1 + d1 * u, p2 + d2 * u
+                if kk[j] == 0:
+                    d = segment_distance(p0, p1, p2, q0, q1, q2, ka[j, 0], ka[j, 1], ka[j, 2],
+                                         kb[j, 0], kb[j, 1], kb[j, 2])
+                    pen = r + kr[j] - d
+                else:
+                    sd = segment_cylinder_sd(p0, p1, p2, q0, q1, q2, ka[j, 0], ka[j, 1],
+                                             ka[j, 2], kb[j, 0], kb[j, 1], kb[j, 2], kr[j],
+                                             kh[j], r + CULL)
+                    pen = r - sd
+                if allowance > 0.0 and pen > 0.0:
+                    pen = max(pen - allowance, 0.0)
+                out[f, p] = max(pen, -CULL)
+
