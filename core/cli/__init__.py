@@ -51,7 +51,7 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drumtutor",
-        usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE]\n       drumtutor SUBCOMMAND ...",
+        usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE] [--drummer FILE.wrl]\n       drumtutor SUBCOMMAND ...",
         description="Learn drum-kit playing: build your kit, type a rhythm, watch a drummer "
         "play it. Without a subcommand, opens the app on SONG or KIT (default: the default "
         "kit and a demo song); a SONG.toml that does not exist yet starts a new song there.",
