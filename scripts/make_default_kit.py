@@ -65,6 +65,7 @@ def build() -> Kit:
 
     doc.apply(AddPart("root", "snare-stand"))
     place(doc, "snarestand", 0.06, None, 0.40)
+    doc.apply(RotatePart("snarestand", "y", math.radians(30), absolute=True))  # legs clear of the calves
     doc.apply(AddPart("snarestand", "snare"))
     # Snare head at about 0.77 m: a few centimetres above the thighs, the hands at elbow height.
     doc.apply(MovePart("snare", "y", 0.15, absolute=True))
@@ -77,14 +78,15 @@ def build() -> Kit:
     doc.apply(AddPart("root", "floortom-legs"))
     place(doc, "legs1", -0.40, None, 0.30)
     doc.apply(AddPart("legs1", "floor-tom"))
-    doc.apply(MovePart("floortom1", "y", 0.02, absolute=True))
+    doc.apply(MovePart("floortom1", "y", 0.12, absolute=True))  # head a little below the snare
 
     doc.apply(AddPart("root", "cymbal-stand"))
-    place(doc, "cymbalstand1", -0.58, None, 0.62)
+    place(doc, "cymbalstand1", -0.56, None, 0.56)
     doc.apply(AddPart("cymbalstand1", "ride"))
 
     doc.apply(AddPart("root", "cymbal-boom-stand"))
-    place(doc, "boomstand1", 0.34, None, 1.02)
+    # Crash and ride within reach of the arm with the elbow still bent (the throne is back).
+    place(doc, "boomstand1", 0.40, None, 0.88)
     doc.apply(AddPart("boomstand1", "crash"))
     doc.apply(ChangeBody("crash1", size=(16, 0)))
     doc.apply(MovePart("crash1", "y", 0.12, absolute=True))

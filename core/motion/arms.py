@@ -35,6 +35,10 @@ HAND_CLEAR = 0.06  # m: the wrist this far above the struck surface (or more) co
 HAND_WEIGHT = 30.0
 HANG_WEIGHT = 2.0  # cost per metre of elbow away from where it hangs at ease
 CYMBALS = ("crash", "ride", "hihat", "splash", "china")
+COLLIDE_WEIGHT = 60.0  # cost per metre of arm or stick inside the body or the kit
+COLLIDE_FREE = 0.002  # m of penetration that costs nothing (the model's own slack)
+PATH_SAMPLES = 9  # poses checked along a move between two keys (ends excluded)
+PATH_FREE = 0.003  # m: a move this close to something needs no lift
 EASE_SMOOTH, EASE_IN, EASE_OUT = 0, 1, 2
 AIR_DIRECTION_WEIGHT = 0.04
 ELBOW_WEIGHT = 20.0  # cost per metre of elbow above the hitpoint
@@ -47,6 +51,7 @@ SPREAD = 0.05  # m: above a drum, each stick tip keeps to its own side of the hi
 REST_HEIGHT = 0.06  # m: the stick tip over the hand's home drum at rest
 MAX_DOWN = 0.22  # s: the longest downstroke
 MAX_REBOUND = 0.12  # s: the longest rebound
+MIN_REBOUND_HEIGHT = 0.05  # m
 TRAVEL_SPEED = 3.0  # m/s: the tip's average speed on a move between drums, at most
 
 
@@ -88,6 +93,7 @@ class ArmPlanner:
     _impact: dict = field(default_factory=dict)
     _keys: dict = field(default_factory=dict)
     solves: int = 0
+    _collide: object = None
 
     def __post_init__(self) -> None:
         m = self.kit.world_matrices()
@@ -172,11 +178,19 @@ class ArmPlanner:
         elbow_j, wrist_j, shoulder_j = (sk.index(f"{pre}_{j}") for j in ("elbow", "wrist", "shoulder"))
         lo_ok, hi_ok = sorted(SHOULDER_ANGLE if shoulder_stroke else TIP_ANGLE)
         hang = self.rig.elbow_hang(side)
-        best = None
+        # Two sticks share a drum (each keeps to its side of it: a V, not an X); a cymbal
+        # is one hand's, and that hand plays it from where it is.
+        cymbal = self.refs[hid].part.role in CYMBALS
+        found = []
         for d, tip, el, extra in self._candidates(side, hid):
             elbow = self.rig.elbow_goal(side, tip, d)
             ang, pe, ae = self.rig.solve_arm(side, tip, d, elbow=elbow)
             self.solves += 1
+            if pe > 2e-4:  # the held shoulder fell short: finish with the whole arm free
+                ang2, pe2, ae2 = self.rig.solve_arm(side, tip, d, pose=self._full(side, ang))
+                self.solves += 1
+                if pe2 < pe:
+                    ang, pe, ae = ang2, pe2, ae2
             full = self._full(side, ang)
             pos, _ = self.rig.forward(full)
             butt, tip_now = self.rig.stick(full, side)
@@ -197,12 +211,101 @@ class ArmPlanner:
                     + HANG_WEIGHT * float(np.linalg.norm(pos[elbow_j] - hang))
                     + HAND_WEIGHT * max(0.0, HAND_CLEAR - above)
                     + 0.5 * max(0.0, abs(float(fore @ n)) - 0.35)
-                    + SIDE_WEIGHT * max(0.0, OWN_SIDE - own)
+                    + (0.0 if cymbal else SIDE_WEIGHT * max(0.0, OWN_SIDE - own))
                     + FLARE_WEIGHT * max(0.0, flare - FLARE_FREE))
-            if best is None or cost < best[0]:
-                best = (cost, Contact(p, n, d, tip, el), ang, pe)
+            # A locked-straight elbow and a wrist twisted to its end are a reach, not a
+            # stroke (and the arm's twist is undefined when straight: poses flip).
+            flex = -float(full[elbow_j, 0])
+            cost += 10.0 * max(0.0, math.radians(25.0) - flex) + 0.3 * abs(float(full[wrist_j, 1]))
+            found.append((cost, Contact(p, n, d, tip, el), ang, pe, full))
+        # Through the body or the kit costs most: the arm and stick of this hand against
+        # everything but the other arm (which is elsewhere), the stick's own contact
+        # with the struck part allowed.
+        deep = self.depth(side, np.stack([f[4] for f in found]), hid,
+                          SHOULDER_TO_TIP_CONTACT if shoulder_stroke else 0.0)
+        costs = [f[0] + COLLIDE_WEIGHT * max(0.0, float(x) - COLLIDE_FREE)
+                 for f, x in zip(found, deep)]
+        best = found[int(np.argmin(costs))]
         self._impact[key] = (best[1], best[2], best[3])
         return self._impact[key]
+
+    def clear_path(self, side: str, t0: float, a0: np.ndarray, t1: float, a1: np.ndarray,
+                   depth: int = 0) -> list[tuple[float, np.ndarray]]:
+        """Via keys (time, chain angles) that lift the hand's straight path from key a0 to
+        key a1 over whatever it would pass through; [] when that path is clear."""
+        u = np.linspace(0.0, 1.0, PATH_SAMPLES)[1:-1]
+        chain = self.rig.arms[side].chain.joints
+        poses = np.repeat(self.rig.seated[None], len(u), axis=0)
+        poses[:, chain] = a0[None] + (a1 - a0)[None] * u[:, None, None]
+        deep = self.depth(side, poses)
+        if float(deep.max()) <= PATH_FREE or depth >= 3 or t1 - t0 < 0.04:
+            return []
+        b0, p0 = self.rig.stick(self._full(side, a0), side)
+        b1, p1 = self.rig.stick(self._full(side, a1), side)
+        d = (p0 - b0) / np.linalg.norm(p0 - b0) + (p1 - b1) / np.linalg.norm(p1 - b1)
+        d /= max(np.linalg.norm(d), 1e-9)
+        best = None
+        # Up, or back toward the drummer (out from under a cymbal), or both.
+        for lift, back in ((0.08, 0.0), (0.05, 0.12), (0.15, 0.0), (0.15, 0.12), (0.0, 0.18),
+                           (0.24, 0.0)):
+            target = 0.5 * (p0 + p1) + np.array([0.0, lift, -back])
+            key = ("via", side, tuple(np.round(target, 2)), tuple(np.round(d, 1)))
+            if key not in self._keys:
+                elbow = self.rig.elbow_goal(side, target, d)
+                self._keys[key], _, _ = self.rig.solve_arm(side, target, d,
+                                                           weight=AIR_DIRECTION_WEIGHT,
+                                                           elbow=elbow)
+                self.solves += 1
+            via = self._keys[key]
+            x = float(self.depth(side, self._full(side, via)[None])[0])
+            if best is None or x < best[0]:
+                best = (x, via)
+            if x <= PATH_FREE:
+                break
+        tm = 0.5 * (t0 + t1)
+        via = best[1]
+        return (self.clear_path(side, t0, a0, tm, via, depth + 1) + [(tm, via)]
+                + self.clear_path(side, tm, via, t1, a1, depth + 1))
+
+    def collision(self):
+        """The collision model of this rig at this kit (core.motion.collide), and per
+        hand the pairs of its arm and stick against the body and the kit."""
+        if self._collide is None:
+            from core.motion.collide import ARM_PARTS, CollisionModel
+
+            model = CollisionModel.build(self.rig, self.kit)
+            own = {}
+            for side in ("RH", "LH"):
+                sel = []
+                for k, (i, j) in enumerate(model.pairs):
+                    b = model.body[i]
+                    if b.kind not in ARM_PARTS or b.side != side:
+                        continue
+                    if model.pair_kind[k] == 1 and model.body[j].kind in ARM_PARTS \
+                            and model.body[j].side != side:
+                        continue
+                    sel.append(k)
+                own[side] = np.array(sel, np.int64)
+            self._collide = (model, own)
+        return self._collide
+
+    def depth(self, side: str, poses: np.ndarray, hid: str | None = None,
+              trim: float = 0.0) -> np.ndarray:
+        """(F,) the deepest penetration (m) of this hand's arm and stick, for poses (F, J, 3)
+        whose other arm is ignored; ``hid``: the stick rests on that hitpoint's part."""
+        model, own = self.collision()
+        n = len(poses)
+        part = np.full((n, 2), -1, np.int32)
+        trims = np.zeros((n, 2))
+        if hid is not None:
+            pid = hid.split("/", 1)[0]
+            if pid in model.kit_parts:
+                part[:, 0 if side == "RH" else 1] = model.kit_parts.index(pid)
+                trims[:, 0 if side == "RH" else 1] = trim
+        pen = model.penetrations(poses, part, trims)
+        if not len(own[side]):
+            return np.zeros(n)
+        return pen[:, own[side]].max(axis=1).astype(float)
 
     def reach(self, tolerance: float = 0.005) -> dict[tuple[str, str], bool]:
         """Which hand reaches which stick hitpoint (within ``tolerance`` m)."""
@@ -234,11 +337,12 @@ class ArmPlanner:
         flat /= max(np.linalg.norm(flat), 1e-9)
         own = np.array([-SPREAD if side == "RH" else SPREAD, 0.0, 0.0]) * sq
         target = contact.tip + contact.normal * hq - flat * bq + own
-        # In the air the tip's place matters; the stick's exact angle hardly does. The
-        # elbow follows the same rule as at impact, so a stroke is wrist and forearm.
-        elbow = self.rig.elbow_goal(side, target, d_up)
-        ang, _, _ = self.rig.solve_arm(side, target, d_up, weight=AIR_DIRECTION_WEIGHT,
-                                       elbow=elbow)
+        # In the air the tip's place matters; the stick's exact angle hardly does. Solved
+        # from the impact pose, so the stroke is the same arm (wrist and forearm moving),
+        # never another of the arm's configurations that reach the same point.
+        _, impact_angles, _ = self.impact(side, hid)
+        ang, _, _ = self.rig.solve_arm(side, target, d_up, pose=self._full(side, impact_angles),
+                                       weight=AIR_DIRECTION_WEIGHT)
         self.solves += 1
         self._keys[key] = ang
         return ang
@@ -263,6 +367,10 @@ class ArmTrack:
     ease: np.ndarray  # (K - 1,) how to go from key k to k + 1
     impacts: list[tuple[float, int, str]]  # (time, stroke index, hitpoint)
     air: dict[int, list] = field(default_factory=dict)  # key index -> above() arguments
+    # The chain's first joint (the shoulder) turns along the shortest way between keys
+    # (quaternions), not angle by angle: an arm raised forward is near the gimbal of its
+    # three angles, where two close poses can have far apart angles (a swing).
+    ball_limits: tuple[np.ndarray, np.ndarray] | None = None
 
     def resolve_air(self, planner: ArmPlanner, k: int, spread: float, lower: float) -> bool:
         """Re-solve air key ``k`` further to the hand's own side and lower (clearance);
@@ -287,7 +395,50 @@ class ArmTrack:
         w = np.where(e == EASE_IN, u * u, np.where(e == EASE_OUT, u * (2.0 - u),
                                                     u * u * (3.0 - 2.0 * u)))
         a0, a1 = self.angles[k], self.angles[k + 1]
-        return a0 + (a1 - a0) * w[:, None, None]
+        out = a0 + (a1 - a0) * w[:, None, None]
+        if self.ball_limits is not None:
+            lo, hi = self.ball_limits
+            ball = _ball_between(a0[:, 0], a1[:, 0], w, out[:, 0])
+            # Where the shortest turn's angles leave the joint's box (near the gimbal, the
+            # other two angles trade off), the angle-by-angle blend stays: it is inside.
+            inside = np.all((ball >= lo - 1e-9) & (ball <= hi + 1e-9), axis=1)
+            out[inside, 0] = ball[inside]
+        return out
+
+
+def _quat(e: np.ndarray) -> np.ndarray:
+    """(F, 3) angles (Ry @ Rx @ Rz) -> (F, 4) quaternions (w, x, y, z)."""
+    h = 0.5 * e
+    cx, sx, cy, sy, cz, sz = (np.cos(h[:, 0]), np.sin(h[:, 0]), np.cos(h[:, 1]),
+                              np.sin(h[:, 1]), np.cos(h[:, 2]), np.sin(h[:, 2]))
+    # qy * qx
+    w1, x1, y1, z1 = cy * cx, cy * sx, sy * cx, -sy * sx
+    # (qy qx) * qz
+    return np.stack([w1 * cz - z1 * sz, x1 * cz + y1 * sz, y1 * cz - x1 * sz,
+                     w1 * sz + z1 * cz], axis=1)
+
+
+def _ball_between(e0: np.ndarray, e1: np.ndarray, w: np.ndarray, near: np.ndarray) -> np.ndarray:
+    q0, q1 = _quat(e0), _quat(e1)
+    q1 = np.where((np.sum(q0 * q1, axis=1) < 0.0)[:, None], -q1, q1)
+    q = q0 + (q1 - q0) * w[:, None]
+    q /= np.maximum(np.linalg.norm(q, axis=1), 1e-12)[:, None]
+    qw, qx, qy, qz = q.T
+    m12 = 2.0 * (qy * qz - qw * qx)
+    m10 = 2.0 * (qx * qy + qw * qz)
+    m11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+    m02 = 2.0 * (qx * qz + qw * qy)
+    m22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    a = np.stack([np.arcsin(np.clip(-m12, -1.0, 1.0)), np.arctan2(m02, m22),
+                  np.arctan2(m10, m11)], axis=1)
+    b = np.stack([np.pi - a[:, 0], a[:, 1] + np.pi, a[:, 2] + np.pi], axis=1)
+    out = []
+    for c in (a, b):  # the triple nearest the angle-by-angle blend, unwrapped next to it
+        c = near + (c - near + np.pi) % (2.0 * np.pi) - np.pi
+        out.append(c)
+    da = np.sum(np.abs(out[0] - near), axis=1)
+    db = np.sum(np.abs(out[1] - near), axis=1)
+    return np.where((da <= db)[:, None], out[0], out[1])
 
 
 def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Stroke]],
@@ -331,10 +482,14 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
 
     for n, (idx, s) in enumerate(strokes):
         down, h = approach(n)
-        if at_rest:  # leave the rest pose a quarter note (at most 0.6 s) before the upswing
-            add(max(keys[-1][0], s.time - down - min(bar / 4.0, 0.6)), rest, EASE_SMOOTH)
         cock = math.radians(10.0 + 30.0 * min(s.velocity, 128) / 128.0)
         up = planner.above(side, s.hitpoint, h, 0.02, cock)
+        if at_rest:  # leave the rest pose a quarter note (at most 0.6 s) before the upswing
+            add(max(keys[-1][0], s.time - down - min(bar / 4.0, 0.6)), rest, EASE_SMOOTH)
+            if s.hitpoint != home:
+                for t_via, a_via in planner.clear_path(side, keys[-1][0], keys[-1][1],
+                                                       s.time - down, up):
+                    add(t_via, a_via, EASE_SMOOTH)
         if n > 0 and strokes[n - 1][1].hitpoint != s.hitpoint and not at_rest:
             # A move between drums: when the rebound leaves too little time to travel at a
             # drummer's pace, the hand goes straight from the last impact to this upswing.
@@ -344,14 +499,23 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
                     and (len(keys) - 1) in air:
                 del air[len(keys) - 1]
                 keys.pop()
+        if n > 0 and strokes[n - 1][1].hitpoint != s.hitpoint:
+            # A move between drums: lifted over what lies between, where the straight
+            # path (in joint angles) would pass through a shell, a cymbal or the body.
+            for t_via, a_via in planner.clear_path(side, keys[-1][0], keys[-1][1],
+                                                   s.time - down, up):
+                add(t_via, a_via, EASE_SMOOTH)
         add(s.time - down, up, EASE_SMOOTH, (s.hitpoint, h, 0.02, cock))
         _, impact_angles, _ = planner.impact(side, s.hitpoint)
         add(s.time, impact_angles, EASE_IN)
         impacts.append((s.time, idx, s.hitpoint))
         gap_next = strokes[n + 1][1].time - s.time if n + 1 < len(strokes) else math.inf
         rebound = min(step32, 0.3 * gap_next, MAX_REBOUND)
-        add(s.time + rebound, planner.above(side, s.hitpoint, 0.6 * h, 0.06, 0.6 * cock),
-            EASE_OUT, (s.hitpoint, 0.6 * h, 0.06, 0.6 * cock))
+        # The rebound lifts the tip clear of the head at once (a ghost note too), and only
+        # a little back toward the drummer, so its arc does not graze the head.
+        rh = max(0.6 * h, MIN_REBOUND_HEIGHT)
+        add(s.time + rebound, planner.above(side, s.hitpoint, rh, 0.03, 0.6 * cock),
+            EASE_OUT, (s.hitpoint, rh, 0.03, 0.6 * cock))
         # Idle for a bar: back to rest over half a bar, if that is over before the next
         # stroke has to start from there. Away from its home drum (a crash, a ride far
         # out) the hand does not wait there: it comes back as soon as the stroke is done.
@@ -365,6 +529,9 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
             away or s.time + 1.5 * bar <= next_leave)
         if at_rest:
             if away:
+                for t_via, a_via in planner.clear_path(side, keys[-1][0], keys[-1][1],
+                                                       s.time + rebound + back_in, rest):
+                    add(t_via, a_via, EASE_SMOOTH)
                 add(s.time + rebound + back_in, rest, EASE_SMOOTH)
             else:
                 add(s.time + bar, keys[-1][1], EASE_SMOOTH)
@@ -374,5 +541,7 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
     times = np.array([k[0] for k in keys])
     angles = np.stack([k[1] for k in keys])
     ease = np.array([k[2] for k in keys[1:]], dtype=np.int8)
-    return ArmTrack(side, planner.rig.arms[side].chain.joints, times, angles, ease, impacts,
-                    air)
+    joints = planner.rig.arms[side].chain.joints
+    sk = planner.rig.skel
+    return ArmTrack(side, joints, times, angles, ease, impacts, air,
+                    (sk.llimit[joints[0]].copy(), sk.ulimit[joints[0]].copy()))

@@ -158,7 +158,7 @@ class DrummerRig:
         and a little in, the sticks across them at the grip's angle and slightly up."""
         g = self.geometry[side]
         inward = -1.0 if side == "LH" else 1.0  # toward the body's midline (X is left)
-        f = np.array([inward * 0.05, -0.10, 0.99])
+        f = np.array([inward * 0.12, 0.25, 0.96])  # forearms up a little: over the snare's rim
         f /= np.linalg.norm(f)
         across = np.cross([0.0, 1.0, 0.0], f) * inward  # horizontal, toward the midline
         across /= np.linalg.norm(across)
@@ -166,8 +166,8 @@ class DrummerRig:
             across = -across
         # The wrist's ulnar deviation brings the stick toward the forearm's line, so the
         # two sticks at rest point forward in a V and stay apart.
-        rest_angle = GRIP_ANGLE - math.radians(25.0)
-        d = math.cos(rest_angle) * f + math.sin(rest_angle) * across + np.array([0, 0.12, 0])
+        rest_angle = GRIP_ANGLE - math.radians(38.0)
+        d = math.cos(rest_angle) * f + math.sin(rest_angle) * across + np.array([0, 0.30, 0])
         d /= np.linalg.norm(d)
         grip = self.elbow_hang(side, pose) + g.fore * f
         return grip + g.grip * d, d
@@ -251,7 +251,16 @@ class DrummerRig:
         par = int(sk.parent[js])
         local = rot[par].T @ world if par >= 0 else world
         out = start.copy()
-        out[js] = np.clip(_euler_of(local), sk.llimit[js], sk.ulimit[js])
+        # Two angle triples give the same rotation: take the one inside the limits and
+        # nearest the start pose, so neighbouring keys interpolate without a swing.
+        best = None
+        for a in _euler_both(local):
+            lo, hi = sk.llimit[js], sk.ulimit[js]
+            outside = float(np.sum(np.maximum(lo - a, 0.0) + np.maximum(a - hi, 0.0)))
+            score = 10.0 * outside + float(np.sum(np.abs(a - start[js])))
+            if best is None or score < best[0]:
+                best = (score, a)
+        out[js] = np.clip(best[1], sk.llimit[js], sk.ulimit[js])
         out[je, 0] = flex
         return out
 
@@ -327,6 +336,14 @@ def _euler_of(m: np.ndarray) -> np.ndarray:
     az = math.atan2(float(m[1, 0]), float(m[1, 1]))
     ay = math.atan2(float(m[0, 2]), float(m[2, 2]))
     return np.array([ax, ay, az])
+
+
+def _euler_both(m: np.ndarray) -> list[np.ndarray]:
+    """Both angle triples of ``m`` (the middle angle X beyond +-90 degrees is the other)."""
+    a = _euler_of(m)
+    b = np.array([math.pi - a[0], a[1] + math.pi, a[2] + math.pi])
+    b = (b + math.pi) % (2.0 * math.pi) - math.pi
+    return [a, b]
 
 
 def _grip_point(skel: Skeleton, p: str, c: np.ndarray) -> np.ndarray:

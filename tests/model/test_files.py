@@ -190,7 +190,7 @@ BROKEN_KITS = [
     ("unknown part type", 'type = "ride"', 'type = "gong"', "parts[11].type", "unknown part type"),
     ("child not allowed", 'type = "snare"\nparent = "snarestand"', 'type = "snare"\nparent = "kick"',
      "parts[5].type", "cannot be added to kick"),
-    ("out-of-range move", "position = [0.0, 0.03, 0.0]", "position = [0.0, 0.9, 0.0]",
+    ("out-of-range move", "position = [0.0, 0.15, 0.0]", "position = [0.0, 0.9, 0.0]",
      "parts[5].position", "outside"),
     ("unknown key", 'name = "default"', 'name = "default"\nowner = "me"', "owner", "unknown key"),
     ("bad hitpoint kind", 'kind = "right-foot"', 'kind = "elbow"', "parts[0].hitpoints[0].kind",

@@ -206,7 +206,7 @@ def test_mirror_for_a_left_handed_player(default_kit):
 
 def test_default_kit_is_realistic(default_kit):
     w = {h: default_kit.hitpoint_world(h) for h in default_kit.hitpoint_ids()}
-    assert 0.60 <= w["snare/head"][1] <= 0.70
+    assert 0.70 <= w["snare/head"][1] <= 0.80  # a few cm above the thighs (decision 0009)
     assert 0.85 <= w["hihat/bow"][1] <= 0.95 and w["hihat/bow"][0] > w["snare/head"][0] + 0.2
     assert 1.00 <= w["ride/bow"][1] <= 1.15 and w["ride/bow"][0] < -0.3
     assert 1.20 <= w["crash1/edge"][1] <= 1.40

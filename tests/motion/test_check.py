@@ -40,20 +40,20 @@ def tom_fill():
 
 
 def test_a_drum_moved_into_the_sticks_path_is_found_at_its_strokes():
-    """Raise the floor tom 15 cm after the motion was planned for it: every right-hand
-    stroke on it now ends deep inside the shell, and check-motion says so at that stroke,
-    with the pair and a time within a frame of the impact."""
+    """Raise the floor tom 5 cm (as far as its legs go) after the motion was planned for
+    it: every stroke on it now ends inside the shell, and check-motion says so at that
+    stroke, with the pair and a time within a frame of the impact."""
     song, kit = load_song(ROOT / "songs" / "tom-fill.toml")
     perf = Performance.build(kit, song)
-    ops.move_part(kit, "floortom1", "y", 0.15)
+    ops.move_part(kit, "floortom1", "y", 0.05)
     checks, summary = check_performance(perf)
     floor = [c for c in checks if c.hitpoint == "floortom1/head"]
     assert floor
     pairs = {p["pair"]: p for p in summary["collisions"]}
     for c in floor:
-        assert c.collision_mm > 100.0  # this stroke's limb is deep in something
+        assert c.collision_mm > 8.0  # this stroke's limb is deep in something
         hit = pairs[f"{c.limb[0].lower()}_stick ~ floortom1/shell"]
-        assert hit["max_mm"] > 100.0
+        assert hit["max_mm"] > 8.0
         assert hit["first_over"] - 1.0 / CHECK_FPS <= c.time <= hit["last_over"] + 1.0 / CHECK_FPS
     assert summary["breaches"] and summary["breaches"][0].startswith("collision")
 

@@ -146,9 +146,6 @@ def test_at_rest_the_arms_and_sticks_are_clear_of_the_kit():
     assert pen[worst] <= 0.0, model.pair_names[worst]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9 item 2: the seated thighs go through the snare "
-                   "shell, 85 mm (right) and 78 mm (left) on the default kit, and the right "
-                   "calf 27 mm into it; the 'body' engineer's seating removes this")
 def test_at_rest_nothing_of_the_drummer_is_in_the_kit():
     _, rig, model = default_setup()
     pen = model.penetrations(rig.seated[None])[0]
@@ -157,8 +154,8 @@ def test_at_rest_nothing_of_the_drummer_is_in_the_kit():
     assert pen[worst] <= 0.005, f"{model.pair_names[worst]}: {pen[worst] * 1000:.0f} mm"
 
 
-def test_the_thigh_through_the_snare_is_measured_as_it_is():
-    """The model's figure for the thigh in the snare shell equals a dense sampling of the
+def test_the_thigh_under_the_snare_is_measured_as_it_is():
+    """The model's figure for the thigh against the snare shell equals a dense sampling of the
     thigh's axis against the shell's cylinder, computed here from the kit and the rig."""
     kit, rig, model = default_setup()
     pen = model.penetrations(rig.seated[None])[0]
@@ -176,4 +173,4 @@ def test_the_thigh_through_the_snare_is_measured_as_it_is():
         expected = cap.radius - sd.min()
         got = pen[model.pair_index(f"{side}_thigh ~ snare/shell")]
         assert got == pytest.approx(expected, abs=1e-3)
-        assert got > 0.05  # today: the thighs are 8 cm inside the shell (issue 9 item 2)
+        assert got < 0.0  # the seating clears the shell (issue 9 item 2; it was 8 cm in)
