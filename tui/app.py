@@ -10,6 +10,7 @@ from __future__ import annotations
 import asyncio
 import math
 import signal
+import time
 from pathlib import Path
 from typing import ClassVar
 
@@ -111,6 +112,8 @@ class DrumtutorApp(App):
         self._selected_part = ROOT_ID
         self._play_step: tuple[int, int] | None = None
         self.deriver: Deriver | None = None
+        self._preparing: tuple[float, str] | None = None  # (since, status before) while loading
+        self._preparing_line = ""
         self.camera = CAMERAS[0]
         self._orbit = list(DEFAULT_ORBIT)
         self._zoom = DEFAULT_ZOOM
@@ -164,6 +167,26 @@ class DrumtutorApp(App):
         self.refresh_header()
         self.status("; ".join(self._notices) if self._notices else
                     "F1 song editor · F2 kit editor · Space strikes a cell · F5 plays")
+        if want_view:
+            self._preparing = (time.monotonic(), self.message)
+            self._preparing_timer = self.set_interval(0.5, self._show_preparing)
+            self._show_preparing()
+
+    def _show_preparing(self) -> None:
+        """A progress line until the drummer's first performance is ready (on a first
+        start numba compiles the motion kernels, ~10 s); the grid works meanwhile."""
+        if self._preparing is None:
+            return
+        started, before = self._preparing
+        if self.performance is not None or self.message not in (before, self._preparing_line):
+            self._preparing = None  # ready, or another message took the line
+            self._preparing_timer.stop()
+            if self.performance is not None and self.message == self._preparing_line:
+                self.status(before)
+            return
+        self._preparing_line = (f"{before} · preparing the drummer "
+                                f"{time.monotonic() - started:.0f} s…")
+        self.status(self._preparing_line)
 
     def _start_view(self) -> None:
         view = self.view
@@ -319,6 +342,7 @@ class DrumtutorApp(App):
             self.sticking_revision = message.revision
             self.grid.set_sticking(self.strokes, message.revision)
             self._request_frame()
+            self._show_preparing()
 
     def action_undo(self) -> None:
         label = self.doc.undo()

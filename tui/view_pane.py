@@ -83,6 +83,7 @@ class ViewPane(Widget):
         self._pending: float | None = None
         self._timer = None
         self._resend_queued = False
+        self._frame_stamps: list[float] = []  # when frames were shown (monotonic)
         self.budget = self._new_budget()
 
     # ---- set-up --------------------------------------------------------------------------
@@ -165,6 +166,9 @@ class ViewPane(Widget):
         self.frame_time = message.time
         self.frames += 1
         now = time.monotonic()
+        self._frame_stamps.append(now)
+        if len(self._frame_stamps) > 4000:
+            del self._frame_stamps[:2000]
         if message.payload is not None:
             self._last_payload = message.payload
             n = self._write_image()
@@ -288,6 +292,14 @@ class ViewPane(Widget):
         self.stop()
 
     def stop(self) -> None:
+        stats = os.environ.get("DRUMTUTOR_VIEW_STATS")  # bench/bench_tui.py reads these
+        if stats and self.frames:
+            import json
+
+            with open(stats, "w", encoding="utf-8") as f:
+                json.dump({"mode": self.mode, "frames": self.frames, "pixels": self._pixels,
+                           "image_bytes": self.bytes_written, "stamp": time.monotonic(),
+                           "frame_times": self._frame_stamps[-2000:]}, f)
         if self.mode == "kitty" and self._last_payload is not None:
             self._delete_image()  # the terminal keeps images until told: not after we exit
             self._last_payload = None

@@ -116,3 +116,13 @@ async def test_half_blocks_repaint_only_the_cells_that_changed(rock):
         # What is shown is still the whole latest frame.
         assert len(view.strips) == view.size.height
         assert np.all([s.cell_length == view.size.width for s in view.strips])
+
+
+async def test_a_progress_line_until_the_drummer_is_ready(rock):
+    app = make_app(*rock, graphics="halfblock")
+    async with app.run_test(size=SIZE) as pilot:
+        # Shown from the start (the grid works meanwhile), gone once the drummer is ready.
+        assert "preparing the drummer" in app._preparing_line
+        await wait_until(pilot, lambda: app.performance is not None)
+        await wait_until(pilot, lambda: "preparing" not in app.message)
+        assert app.message.startswith("F1 song editor")

@@ -1,7 +1,8 @@
 """Sixel (xterm -ti vt340, foot, mlterm, WezTerm, Windows Terminal, iTerm2): the frame
-with an adaptive palette of at most 255 colours (median cut over 15-bit colour bins,
-each entry the mean of the pixels it stands for), drawn band by band (6 pixel rows),
-one pass per colour present in the band, runs compressed with ``!n`` (a compiled loop).
+with an adaptive palette of at most 255 colours (Pillow's octree quantiser), drawn band
+by band (6 pixel rows),
+one pass per colour present in the band (colours side by side share a pass), runs
+compressed with ``!n``; the band loop is compiled (numba).
 
 Facts from the VT330/VT340 programmer's reference and xterm's ctlseqs: ``ESC P q`` opens
 the image, ``"1;1;W;H`` the raster attributes (1:1 pixels), ``#n;2;R;G;B`` defines
@@ -20,43 +21,18 @@ MAX_COLOURS = 255
 
 
 def palette(image: np.ndarray, colours: int = MAX_COLOURS) -> tuple[np.ndarray, np.ndarray]:
-    """(indices (H, W) uint8, palette (n, 3) uint8) for ``image`` (H, W, 3) uint8."""
-    px = image.reshape(-1, 3).astype(np.int32)
-    bins = ((px[:, 0] >> 3) << 10) | ((px[:, 1] >> 3) << 5) | (px[:, 2] >> 3)
-    counts = np.bincount(bins, minlength=1 << 15)
-    used = np.flatnonzero(counts)
-    sums = np.stack([np.bincount(bins, weights=px[:, c], minlength=1 << 15)[used]
-                     for c in range(3)], axis=1)
-    weight = counts[used].astype(np.float64)
-    mean = sums / weight[:, None]  # the mean colour of each used bin
+    """(indices (H, W) uint8, palette (n, 3) uint8) for ``image`` (H, W, 3) uint8:
+    Pillow's fast octree quantiser (no dithering: dither noise costs sixel bytes and
+    flickers between frames). Measured against a median cut of our own (0.4 vs 1.3 mean
+    error, but 64 vs 5 ms a 640x360 frame): see docs/decisions/0010."""
+    from PIL import Image
 
-    def scored(box):
-        """(score, axis, box): the box's pixel count times its widest spread."""
-        if len(box) < 2:
-            return 0.0, 0, box
-        spread = mean[box].max(axis=0) - mean[box].min(axis=0)
-        a = int(spread.argmax())
-        return float(spread[a] * weight[box].sum()), a, box
-
-    boxes = [scored(np.arange(len(used)))]
-    # Median cut: split the box with the highest score at its weighted median.
-    while len(boxes) < colours:
-        best = max(range(len(boxes)), key=lambda i: boxes[i][0])
-        score, axis, box = boxes[best]
-        if score <= 0:
-            break
-        boxes.pop(best)
-        order = box[np.argsort(mean[box, axis], kind="stable")]
-        cum = np.cumsum(weight[order])
-        cut = min(max(int(np.searchsorted(cum, cum[-1] / 2.0)), 1), len(order) - 1)
-        boxes += [scored(order[:cut]), scored(order[cut:])]
-    lut = np.zeros(1 << 15, dtype=np.uint8)
-    pal = np.zeros((len(boxes), 3), dtype=np.uint8)
-    for i, (_, _, box) in enumerate(boxes):
-        w = weight[box]
-        pal[i] = np.clip(np.rint((mean[box] * w[:, None]).sum(0) / w.sum()), 0, 255)
-        lut[used[box]] = i
-    return lut[bins].reshape(image.shape[:2]), pal
+    q = Image.fromarray(np.ascontiguousarray(image[..., :3])).quantize(
+        colors=colours, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+    idx = np.asarray(q, dtype=np.uint8)
+    n = int(idx.max()) + 1
+    pal = np.asarray(q.getpalette()[: 3 * n], dtype=np.uint8).reshape(n, 3)
+    return idx, pal
 
 
 def encode(image: np.ndarray) -> str:
@@ -93,56 +69,70 @@ def _put_int(buf, n, v):
 
 
 @njit(cache=True)
-def _encode_bands(idx, buf):
-    h, w = idx.shape
-    n = 0
-    present = np.zeros(256, dtype=np.bool_)
-    bits = np.zeros(w, dtype=np.uint8)
-    for top in range(0, h, 6):
-        bottom = min(top + 6, h)
-        present[:] = False
-        for y in range(top, bottom):
-            for x in range(w):
-                present[idx[y, x]] = True
-        first = True
-        for c in range(256):
-            if not present[c]:
-                continue
-            lastx = -1
-            for x in range(w):
-                b = 0
-                for y in range(top, bottom):
-                    if idx[y, x] == c:
-                        b |= 1 << (y - top)
-                bits[x] = b
-                if b:
-                    lastx = x
-            if lastx < 0:
-                continue
-            if not first:
-                buf[n] = 36  # $
-                n += 1
-            first = False
-            buf[n] = 35  # #
-            n = _put_int(buf, n + 1, c)
-            x = 0
-            while x <= lastx:
-                b = bits[x]
-                run = 1
-                while x + run <= lastx and bits[x + run] == b:
-                    run += 1
-                ch = 63 + b
-                if run > 3:
-                    buf[n] = 33  # !
-                    n = _put_int(buf, n + 1, run)
-                    buf[n] = ch
-                    n += 1
-                else:
-                    for _ in range(run):
-                        buf[n] = ch
-                        n += 1
-                x += run
-        buf[n] = 45  # -
+def _put_run(buf, n, ch, run):
+    if run > 3:
+        buf[n] = 33  # !
+        n = _put_int(buf, n + 1, run)
+        buf[n] = ch
+        return n + 1
+    for _ in range(run):
+        buf[n] = ch
         n += 1
     return n
 
+
+@njit(cache=True)
+def _encode_bands(idx, buf):
+    h, w = idx.shape
+    n = 0
+    bits = np.zeros((256, w), dtype=np.uint8)   # per colour, the band's sixel of each column
+    first = np.full(256, w, dtype=np.int64)     # the columns each colour spans in the band
+    last = np.full(256, -1, dtype=np.int64)
+    for top in range(0, h, 6):
+        bottom = min(top + 6, h)
+        for y in range(top, bottom):
+            bit = np.uint8(1 << (y - top))
+            for x in range(w):
+                c = idx[y, x]
+                bits[c, x] |= bit
+                first[c] = min(first[c], x)
+                last[c] = max(last[c], x)
+        left = 0
+        for c in range(256):
+            if last[c] >= 0:
+                left += 1
+        # Colours whose spans do not overlap share one pass over the band: after one
+        # colour ends, the next starts further right without a return ($).
+        while left > 0:
+            x = 0
+            while True:
+                pick = -1
+                for c in range(256):
+                    if last[c] >= 0 and first[c] >= x and (pick < 0 or first[c] < first[pick]):
+                        pick = c
+                if pick < 0:
+                    break
+                buf[n] = 35  # #
+                n = _put_int(buf, n + 1, pick)
+                if first[pick] > x:
+                    n = _put_run(buf, n, 63, first[pick] - x)
+                row = bits[pick]
+                x = first[pick]
+                end = last[pick]
+                while x <= end:
+                    b = row[x]
+                    run = 1
+                    while x + run <= end and row[x + run] == b:
+                        run += 1
+                    n = _put_run(buf, n, 63 + b, run)
+                    x += run
+                row[:] = 0
+                first[pick] = w
+                last[pick] = -1
+                left -= 1
+            if left > 0:
+                buf[n] = 36  # $
+                n += 1
+        buf[n] = 45  # -
+        n += 1
+    return n

@@ -1,0 +1,145 @@
+"""The live app as a user runs it: a demo song played in tmux, for each view protocol at
+120x40 and 80x24. Reports bytes written to the terminal per second (tmux pipe-pane),
+view frames shown per second, CPU (% of one core) and RSS of the app while playing, RSS
+idle, and key-to-screen latency (a velocity key while playing until tmux's screen shows
+it; median and worst of several presses). Prints figures; asserts nothing.
+
+    .venv/bin/python bench/bench_tui.py [--seconds 6] [--sizes 120x40,80x24]
+                                        [--modes halfblock,kitty,sixel,none]
+
+kitty and sixel are measured as written by the app (tmux passes kitty through with
+allow-passthrough on; what the terminal outside then draws is not part of the figure).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+APP = ROOT / ".venv" / "bin" / "drumtutor"
+SONG = ROOT / "songs" / "rock-beat.toml"
+TICK = os.sysconf("SC_CLK_TCK")
+
+
+def tmux(sock: str, *args: str, check: bool = True) -> str:
+    r = subprocess.run(["tmux", "-L", sock, *args], capture_output=True, text=True, check=False)
+    if check and r.returncode != 0:
+        raise RuntimeError(f"tmux {' '.join(args)}: {r.stderr.strip()}")
+    return r.stdout
+
+
+def screen(sock: str) -> str:
+    return tmux(sock, "capture-pane", "-p", check=False)
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICK
+
+
+def rss_mib(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return 0.0
+
+
+def wait_for(pred, timeout: float, step: float = 0.05):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        got = pred()
+        if got:
+            return got
+        time.sleep(step)
+    return None
+
+
+def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
+    sock = f"bench-tui-{os.getpid()}-{mode}-{cols}"
+    stats = tmp / f"stats-{mode}-{cols}.json"
+    out = tmp / f"pipe-{mode}-{cols}.bin"
+    env = (f"DRUMTUTOR_AUDIO=null COLORTERM=truecolor DRUMTUTOR_VIEW_STATS={stats} "
+           f"TERM=tmux-256color")
+    cmd = f"exec env {env} {APP} {SONG} --graphics {mode}"
+    t0 = time.monotonic()
+    tmux(sock, "new-session", "-d", "-x", str(cols), "-y", str(rows), cmd)
+    try:
+        tmux(sock, "set-option", "-p", "allow-passthrough", "on", check=False)
+        pid = int(tmux(sock, "display-message", "-p", "#{pane_pid}").strip())
+        grid = wait_for(lambda: "kick/pedal" in screen(sock), 60)
+        t_grid = time.monotonic() - t0 if grid else float("nan")
+        time.sleep(3.0)  # the drummer's performance and the first frames
+        rss_idle = rss_mib(pid)
+        tmux(sock, "pipe-pane", "-o", f"cat > {out}")
+        tmux(sock, "send-keys", "F5")
+        time.sleep(0.5)
+        size0, cpu0, w0 = out.stat().st_size if out.exists() else 0, cpu_seconds(pid), \
+            time.monotonic()
+        time.sleep(seconds)
+        size1, cpu1, w1 = out.stat().st_size, cpu_seconds(pid), time.monotonic()
+        rss_play = rss_mib(pid)
+        # Key to screen, while playing: + and - alternately; the grid's header shows it.
+        lat = []
+        velocity = 100
+        for i in range(8):
+            key, velocity = ("+", velocity + 8) if i % 2 == 0 else ("-", velocity - 8)
+            want = f"velocity {velocity} "
+            k0 = time.monotonic()
+            tmux(sock, "send-keys", key)
+            if wait_for(lambda want=want: want in screen(sock), 5, step=0.004):
+                lat.append((time.monotonic() - k0) * 1000)
+            time.sleep(0.15)
+        tmux(sock, "pipe-pane")
+        tmux(sock, "send-keys", "C-q")  # quit (unsaved: asks again)
+        time.sleep(0.3)
+        tmux(sock, "send-keys", "C-q")
+        wait_for(lambda: stats.exists(), 10)
+    finally:
+        tmux(sock, "kill-server", check=False)
+    frames = 0.0
+    if stats.exists():
+        st = json.loads(stats.read_text())
+        shown = [t for t in st["frame_times"] if w0 <= t <= w1]
+        frames = len(shown) / (w1 - w0)
+    return {"mode": mode, "size": f"{cols}x{rows}", "kbps": (size1 - size0) / (w1 - w0) / 1024,
+            "fps": frames, "cpu": 100 * (cpu1 - cpu0) / (w1 - w0), "rss_idle": rss_idle,
+            "rss_play": rss_play, "grid_s": t_grid,
+            "lat_med": statistics.median(lat) if lat else float("nan"),
+            "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat)}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=6.0)
+    ap.add_argument("--sizes", default="120x40,80x24")
+    ap.add_argument("--modes", default="halfblock,kitty,sixel,none")
+    args = ap.parse_args()
+    if shutil.which("tmux") is None:
+        print("bench_tui: tmux is not installed (apt-get install -y tmux): skipped")
+        return 0
+    print(f"{'mode':<10} {'size':<7} {'KB/s':>7} {'fps':>5} {'CPU%':>5} {'RSS idle':>8} "
+          f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for size in args.sizes.split(","):
+            cols, rows = (int(v) for v in size.split("x"))
+            for mode in args.modes.split(","):
+                r = run_one(mode, cols, rows, args.seconds, Path(tmp))
+                seen = "" if r["lat_n"] == 8 else f" ({r['lat_n']}/8 keys seen)"
+                print(f"{r['mode']:<10} {r['size']:<7} {r['kbps']:7.1f} {r['fps']:5.1f} "
+                      f"{r['cpu']:5.0f} {r['rss_idle']:7.0f}M {r['rss_play']:7.0f}M "
+                      f"{r['grid_s']:6.1f} {r['lat_med']:7.0f}/{r['lat_max']:<5.0f}"
+                      f"{seen}",
+                      flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
