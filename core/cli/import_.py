@@ -1,5 +1,14 @@
-"""``drumtutor import FILE [--kit KIT] -o SONG.toml``: a groove from another program as a
-song on one of our kits (MIDI today), with a report of everything not placed."""
+"""``drumtutor import FILE [--kit KIT] -o OUT.toml``: a groove or a kit from another program.
+
+* a MIDI file (``.mid``) -> a song on ``--kit`` (default: the default kit);
+* a Hydrogen song (``.h2song``) -> a song, on ``--kit`` or else on the song's own Hydrogen
+  kit, converted and saved beside the song as ``<OUT>-kit.toml`` with its sounds;
+* a Hydrogen drumkit (its ``drumkit.xml``, its folder, or the name of an installed one,
+  e.g. ``GMRockKit``) -> a kit file with its sounds folder.
+
+``--kit`` takes one of our kit files or a Hydrogen drumkit (converted and saved as
+``<OUT>-kit.toml``). Every note not placed is reported with its time.
+"""
 from __future__ import annotations
 
 import argparse
@@ -12,17 +21,21 @@ MIDI_SUFFIXES = (".mid", ".midi", ".smf")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "import", help="import a MIDI drum file as a song",
-        description="Import a drum groove as a song on a kit: a MIDI file (General MIDI "
+        "import", help="import a MIDI file, a Hydrogen song or a Hydrogen drumkit",
+        description="Import a drum groove as a song on a kit -- a MIDI file (General MIDI "
                     "percussion on channel 10, or a Roland TD-11 recording as in the Groove "
-                    "MIDI Dataset). Human timing is quantised to the 1/32 grid (with triplet "
-                    "thirds where the meter has them); every note the kit cannot play or the "
-                    "playability rules refuse is reported with its time.")
-    p.add_argument("file", type=Path, metavar="FILE", help="file to import (.mid)")
-    p.add_argument("-o", "--output", type=Path, required=True, metavar="SONG.toml",
-                   help="song file to write (atomically)")
-    p.add_argument("--kit", type=Path, default=None, metavar="KIT",
-                   help="kit file (.toml) to play it on (default: the default kit)")
+                    "MIDI Dataset) or a Hydrogen song (.h2song) -- or a Hydrogen drumkit "
+                    "(drumkit.xml, its folder, or an installed kit's name) as a kit. Human "
+                    "timing is quantised to the 1/32 grid (with triplet thirds where the meter "
+                    "has them); every note the kit cannot play or the playability rules "
+                    "refuse is reported with its time.")
+    p.add_argument("file", metavar="FILE", help="file to import (.mid, .h2song, a Hydrogen kit)")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.toml",
+                   help="song (or kit) file to write (atomically)")
+    p.add_argument("--kit", default=None, metavar="KIT",
+                   help="kit to play the song on: one of our kit files, or a Hydrogen drumkit "
+                        "(saved as OUT-kit.toml); default: the default kit (MIDI) or the "
+                        "song's own kit (Hydrogen)")
     p.add_argument("--map", choices=("auto", "gm", "td11"), default="auto",
                    help="MIDI pitch map (default: TD-11 when the file has its hi-hat edge "
                         "notes, else General MIDI)")
@@ -31,37 +44,94 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def load_target_kit(path: Path | None):
+def kit_file_beside(out: Path) -> Path:
+    return out.with_name(out.stem + "-kit.toml")
+
+
+def target_kit(spec: str | None, out: Path):
+    """(kit, lines): ours loaded, or a Hydrogen kit converted and saved beside ``out``."""
+    from core.formats import h2kit
     from core.kit.files import load_kit
     from core.paths import DEFAULT_KIT
 
-    return load_kit(path or DEFAULT_KIT)
+    if spec is None:
+        return load_kit(DEFAULT_KIT), []
+    if Path(spec).suffix.lower() == ".toml" or not h2kit.is_hydrogen_kit(spec):
+        if not Path(spec).is_file():
+            raise DrumtutorError("kit file not found", spec, "--kit")
+        return load_kit(spec), []
+    imp = h2kit.read(spec)
+    try:
+        lines = save_kit_import(imp, kit_file_beside(out))
+    finally:
+        imp.close()
+    return imp.kit, lines
 
 
-def import_file(path: Path, kit, pitch_map: str = "auto"):
-    """(song, report) of any file we can import, by its suffix."""
+def save_kit_import(imp, path: Path) -> list[str]:
+    from core.kit.files import save_kit
+
+    warnings = save_kit(imp.kit, path)
+    parts = len({r.part.id for r in imp.kit.hitpoints()})
+    n = sum(1 for _ in imp.kit.hitpoints())
+    sounds = path.with_name(path.stem + "-sounds")
+    head = f"{path}: kit {imp.kit.name}: {parts} parts, {n} hitpoints, sounds in {sounds}"
+    return [head, *imp.lines] + [f"warning: {w}" for w in warnings]
+
+
+def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "auto"):
+    """(song, kit, report, lines) of a MIDI file or a Hydrogen song."""
     suffix = path.suffix.lower()
     if suffix in MIDI_SUFFIXES:
         from core.formats import midi
 
-        return midi.read(path, kit, pitch_map)
-    raise DrumtutorError(f"cannot import {suffix or 'a file without a suffix'} files "
-                         f"(MIDI: {', '.join(MIDI_SUFFIXES)})", path)
+        kit, lines = target_kit(kit_spec, out)
+        song, report = midi.read(path, kit, pitch_map)
+        return song, kit, report, lines
+    if suffix == ".h2song":
+        from core.formats import h2song
+
+        if kit_spec is not None:
+            kit, lines = target_kit(kit_spec, out)
+            song, _, report = h2song.read(path, kit)
+            return song, kit, report, lines
+        song, imp, report = h2song.read(path)
+        try:
+            lines = save_kit_import(imp, kit_file_beside(out))
+        finally:
+            imp.close()
+        report.remarks = [r for r in report.remarks if not r.startswith("kit ")]
+        return song, imp.kit, report, lines
+    raise DrumtutorError(f"cannot import {suffix or 'a file without a suffix'} files (MIDI "
+                         f"{', '.join(MIDI_SUFFIXES)}, Hydrogen .h2song or a drumkit)", path)
 
 
 def run(args: argparse.Namespace) -> int:
+    from core.formats import h2kit
     from core.song.files import save_song
 
-    if not args.file.is_file():
-        raise DrumtutorError("file not found", args.file)
-    kit = load_target_kit(args.kit)
-    song, report = import_file(args.file, kit, args.map)
+    path = Path(args.file)
+    if h2kit.is_hydrogen_kit(args.file):
+        if args.kit is not None:
+            raise DrumtutorError("a drumkit imports as a kit: --kit does not apply", None,
+                                 "--kit")
+        imp = h2kit.read(args.file)
+        try:
+            for line in save_kit_import(imp, args.output):
+                print(line)
+        except OSError as exc:
+            raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
+        finally:
+            imp.close()
+        return 0
+    if not path.is_file():
+        raise DrumtutorError("file not found", path)
     try:
-        for w in save_song(song, args.output, kit):
-            print(f"drumtutor: warning: {w}")
+        song, kit, report, lines = import_song(path, args.kit, args.output, args.map)
+        warnings = save_song(song, args.output, kit)
     except OSError as exc:
         raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
-    for line in report.lines(verbose=args.verbose):
+    for line in [*lines, *(f"warning: {w}" for w in warnings), *report.lines(args.verbose)]:
         print(line)
     print(f"{args.output}: {len(song.blocks)} blocks, {song.meter}, {song.tempo:g} BPM, "
           f"kit {song.kit_ref}")

@@ -123,10 +123,14 @@ def where(tick: int, starts: list[int], meter: Meter) -> str:
 
 
 def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], tempo: float,
-               title: str, report: Report) -> Song:
-    """The song, and into ``report`` everything placed or not."""
+               title: str, report: Report, end_tick: int | None = None) -> Song:
+    """The song, and into ``report`` everything placed or not. ``meters``: (tick, meter)
+    where each takes effect (also the same meter again: a bar starts there); the song's
+    meter is the first. ``end_tick``: where the song ends (default: after its last note)."""
     meter = meters[0][1]
     end = max((p.tick for p in placings), default=0)
+    if end_tick is not None:
+        end = max(end, end_tick - 1)
     starts, lengths = bar_starts(meters, end)
     song = Song(title=title, meter=meter, tempo=tempo, blocks=[])
     bar_steps = meter.bar_steps
