@@ -6,7 +6,7 @@ SONG_KEYS = """\
 [b]x Del[/] delete          [b]+ -[/] velocity    [b], .[/] early / late
 [b]n p[/] next / prev block  [b]a c d[/] add / copy / delete block
 [b]t T[/] tempo -/+          [b]m s[/] mute / solo the row
-[b]< >[/] row volume -/+ 10 %  [b]M[/] meter 4/4 ↔ 3/4  [b]N[/] title
+[b]< >[/] row volume -/+ 10 %  [b]M[/] meter 4/4 ↔ 3/4  [b]N[/] title  [b]I[/] import
 [b]F5[/] play / stop         [b]F6[/] loop this block
 [b]u ^r[/] undo / redo       [b]^s[/] save        [b]^q[/] quit
 [b]F2 Tab[/] kit editor      [b]v[/] camera  [b]^arrows[/] orbit  [b]F7 F8[/] zoom"""

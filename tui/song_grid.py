@@ -107,6 +107,7 @@ class SongGrid(Widget, can_focus=True):
         Binding("greater_than_sign", "row_volume(1)", "row vol+", key_display=">", show=False),
         Binding("M", "toggle_meter", "meter", show=False),
         Binding("N", "edit_title", "title", show=False),
+        Binding("I", "import_file", "import", show=False),
     ]
 
     def __init__(self, **kwargs) -> None:
@@ -260,6 +261,12 @@ class SongGrid(Widget, can_focus=True):
         meter = self.doc.song.meter
         to = (3, 4) if (meter.numerator, meter.denominator) == (4, 4) else (4, 4)
         self.app.apply(SetMeter(*to))
+
+    def action_import_file(self) -> None:
+        """A MIDI groove, a Hydrogen song or a Hydrogen kit (tui/importer.py)."""
+        from tui import importer
+
+        importer.ask(self.app)
 
     def action_edit_title(self) -> None:
         from tui.prompts import TextScreen
