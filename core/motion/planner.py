@@ -36,6 +36,7 @@ from core.timeline import Stroke
 
 DEFAULT_PLANNER = "natural"
 HANDS = ("RH", "LH")
+CYMBAL_ROLES = ("hihat", "ride", "crash", "splash", "china")
 INF = float("inf")
 
 
@@ -44,6 +45,10 @@ class PlannerLimits:
     """Physical limits and comfort of a drummer's hands (seconds, metres, m/s)."""
 
     min_interval: float = 0.07  # fastest single-hand repeat (~14 strokes/s, a burst)
+    # A double (two strokes of one hand on one drum, the second off the rebound: a ghost
+    # note right after a backbeat) comes this close; not three in a row.
+    min_double: float = 0.045
+    w_double: float = 1.0
     comfort_cymbal: float = 0.15  # one-handed time-keeping is easy down to this
     comfort_drum: float = 0.30  # a run on drums alternates below this interval
     max_tip_speed: float = 6.0  # stick tip between drums
@@ -61,12 +66,17 @@ class PlannerLimits:
     w_passing: float = 0.6  # one arm passing the other in a run around the kit
     in_transit: float = 0.2  # s: a hand that struck this recently is on its way
     w_crossed: float = 0.05  # per instant: crossed over the other arm is normal, not free
+    w_flat_cross: float = 0.6  # ... the lead arm over the other at nearly the same height
     w_lead: float = 0.8
     w_reach: float = 3.0
     w_unreachable: float = 1000.0
     cross_reach: float = 0.25  # reaching this far past the other shoulder costs nothing
     w_midline: float = 1.0  # per metre a hand reaches past the body's midline ...
     midline_free: float = 0.10  # ... beyond this
+    # A stroke given another hand than the preferred plan's (the sticking planned at the
+    # song's own tempo): above every comfort cost, below the hard limits, so a faster
+    # tempo changes only what it makes unplayable.
+    w_keep: float = 60.0
 
 
 @dataclass(frozen=True)
@@ -107,10 +117,12 @@ class KitGeometry:
 
 def plan(kit: Kit, strokes: list[Stroke], planner: str = DEFAULT_PLANNER,
          bar_seconds: float = 2.0, limits: PlannerLimits | None = None,
-         reach: dict[tuple[str, str], bool] | None = None) -> list[Stroke]:
+         reach: dict[tuple[str, str], bool] | None = None,
+         prefer: dict[int, str] | None = None) -> list[Stroke]:
     """The same strokes with ``limb`` set (RH, LH, RF, LF). ``reach[(hand, hitpoint)]``
     False marks a hitpoint that hand's arm cannot reach (from the drummer's IK); the
-    natural planner never gives it that hand when the other can take it."""
+    natural planner never gives it that hand when the other can take it. ``prefer``
+    (stroke index -> limb): a sticking to keep wherever it stays playable."""
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r} (choose from {', '.join(PLANNERS)})")
     geo = KitGeometry.of(kit)
@@ -119,8 +131,11 @@ def plan(kit: Kit, strokes: list[Stroke], planner: str = DEFAULT_PLANNER,
         limits = replace(limits, rest_after=bar_seconds)
     if reach:
         geo = replace(geo, reach=dict(reach))
-    feet = _plan_feet(geo, strokes, limits)
-    hands = (_plan_thesis if planner == "thesis" else _plan_natural)(geo, strokes, limits)
+    feet = _plan_feet(geo, strokes, limits, prefer)
+    if planner == "thesis":  # counts steps, not seconds: the same at any tempo
+        hands = _plan_thesis(geo, strokes, limits)
+    else:
+        hands = _natural(geo, strokes, limits, None, prefer)[0]
     limbs = {**feet, **hands}
     return [replace(s, limb=limbs.get(i)) for i, s in enumerate(strokes)]
 
@@ -144,30 +159,47 @@ def _instants(strokes: list[Stroke], geo: KitGeometry) -> list[tuple[int, float,
 # ---- feet ----------------------------------------------------------------------------------
 
 
-def _plan_feet(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits) -> dict[int, str]:
+FOOT_OF_KIND = {"right-foot": "RF", "left-foot": "LF"}
+
+
+def pedal_feet(geo: KitGeometry, role: str) -> set[str]:
+    """The feet that have a pedal of ``role`` (kick, hihat) under them, by the pedals'
+    hitpoint kinds: a mirrored kit's single kick pedal is the left foot's, not a double."""
+    return {FOOT_OF_KIND[k] for h, k in geo.kind.items()
+            if k in FOOT_OF_KIND and geo.role[h] == role}
+
+
+def _plan_feet(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits,
+               prefer: dict[int, str] | None = None) -> dict[int, str]:
     out: dict[int, str] = {}
-    double = any(geo.kind[h] == "left-foot" and geo.role[h] == "kick" for h in geo.kind)
-    last_left_hihat = -INF
+    # A double pedal: kick pedals under both feet.
+    double = len(pedal_feet(geo, "kick")) == 2
+    hihat_feet = pedal_feet(geo, "hihat")
+    last_hihat = -INF
     last = {"RF": -INF, "LF": -INF}
     hihat_pedal_times = sorted(s.time for s in strokes
-                               if geo.kind.get(s.hitpoint) in ("left-foot", "right-foot")
+                               if geo.kind.get(s.hitpoint) in FOOT_OF_KIND
                                and geo.role.get(s.hitpoint) == "hihat")
     for i, s in enumerate(strokes):
         kind = geo.kind.get(s.hitpoint)
-        if kind not in ("left-foot", "right-foot"):
+        if kind not in FOOT_OF_KIND:
             continue
-        foot = "LF" if kind == "left-foot" else "RF"
+        foot = FOOT_OF_KIND[kind]
         if geo.role.get(s.hitpoint) == "hihat":
-            last_left_hihat = s.time
+            last_hihat = s.time
         elif double and geo.role.get(s.hitpoint) == "kick":
-            # A double pedal: the other foot takes a kick stroke when its own foot has only
-            # just struck, if that foot is not busy on the hi-hat around this time.
             other = "LF" if foot == "RF" else "RF"
-            near_hihat = any(abs(t - s.time) < 0.25 for t in hihat_pedal_times) or (
-                s.time - last_left_hihat < 0.25)
-            if s.time - last[foot] < limits.comfort_drum and last[other] < last[foot] and not (
-                    other == "LF" and near_hihat):
-                foot = other
+            want = (prefer or {}).get(i)
+            if want in last and s.time - last[want] >= limits.min_interval - 1e-9:
+                foot = want  # the sticking planned at the song's tempo still works
+            else:
+                # The other foot takes a kick stroke when its own foot has only just
+                # struck, if that foot is not busy on the hi-hat around this time.
+                near_hihat = any(abs(t - s.time) < 0.25 for t in hihat_pedal_times) or (
+                    s.time - last_hihat < 0.25)
+                if (s.time - last[foot] < limits.comfort_drum and last[other] < last[foot]
+                        and not (other in hihat_feet and near_hihat)):
+                    foot = other
         last[foot] = s.time
         out[i] = foot
     return out
@@ -232,6 +264,15 @@ def _plan_thesis(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits)
 class HandState:
     hit: str | None  # hitpoint the stick tip is at (None: at rest)
     time: float  # when it last struck (-inf: never)
+    double: bool = False  # that stroke was the second of a double (no third so soon)
+
+
+def is_double(geo: KitGeometry, lim: PlannerLimits, prev_hit: str | None, prev_double: bool,
+              hid: str, dt: float) -> bool:
+    """A stroke closer than a hand's single-stroke limit that is still playable: the
+    second stroke of a double on the same drum, off the rebound of the first."""
+    return (prev_hit is not None and not prev_double and lim.min_double - 1e-9 <= dt
+            < lim.min_interval - 1e-9 and geo.part[prev_hit] == geo.part[hid])
 
 
 def _subdivision_strong(strokes: list[Stroke], inst: list, k: int) -> bool | None:
@@ -251,13 +292,6 @@ def _subdivision_strong(strokes: list[Stroke], inst: list, k: int) -> bool | Non
     return (tick // g) % 2 == 0
 
 
-def _plan_natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
-                  force: dict[int, str] | None = None) -> dict[int, str]:
-    """The cheapest assignment; ``force`` (stroke index -> hand) pins some strokes, which
-    ``natural_cost`` uses to price any given sticking with the same cost model."""
-    return _natural(geo, strokes, lim, force)[0]
-
-
 def natural_cost(kit: Kit, strokes: list[Stroke], bar_seconds: float = 2.0,
                  limits: PlannerLimits | None = None) -> float:
     """The natural planner's cost of the sticking the strokes already carry (their
@@ -270,7 +304,11 @@ def natural_cost(kit: Kit, strokes: list[Stroke], bar_seconds: float = 2.0,
 
 
 def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
-             force: dict[int, str] | None) -> tuple[dict[int, str], float]:
+             force: dict[int, str] | None, prefer: dict[int, str] | None = None
+             ) -> tuple[dict[int, str], float]:
+    """The cheapest assignment; ``force`` (stroke index -> hand) pins some strokes (which
+    ``natural_cost`` uses to price a given sticking), ``prefer`` makes others cost
+    ``w_keep`` each where they leave it."""
     inst = _instants(strokes, geo)
     if not inst:
         return {}, 0.0
@@ -293,15 +331,19 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
         p1 = geo.positions[hid]
         d = float(np.linalg.norm(p1 - p0))
         cost += lim.w_travel * d
+        double = False
         if dt < INF:
             if dt < lim.min_interval - 1e-9:
-                bad = True
+                double = is_double(geo, lim, hs.hit, hs.double, hid, dt)
+                bad = not double
             # Runs on the drums want alternation earlier than time-keeping on a cymbal,
             # or than a hand going between a cymbal and a drum.
             on_drums = not is_cymbal_time and hs.hit is not None and not _time_keeping(
                 geo, hs.hit)
             comfort = lim.comfort_drum if on_drums else lim.comfort_cymbal
-            if dt < comfort:  # grows to w_fast (w_run on the drums) at the hand's limit
+            if double:
+                cost += lim.w_double
+            elif dt < comfort:  # grows to w_fast (w_run on the drums) at the hand's limit
                 u = (comfort - dt) / (comfort - lim.min_interval)
                 cost += (lim.w_run if on_drums else lim.w_fast) * u * u
             if d > 1e-6 and dt > 0:
@@ -328,7 +370,7 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             cost += lim.w_midline * midline
         if bad:
             cost += lim.w_unreachable
-        return cost, bad
+        return cost, bad, double
 
     def crossing_cost(rs: HandState, ls: HandState, now: float) -> float:
         """Arms tangle only between two sticks in play; a hand at rest is out of the way."""
@@ -339,12 +381,20 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             return 0.0
         if abs(pr[1] - pl[1]) >= 0.12:  # one arm clearly over the other
             return lim.w_crossed
+        cost = lim.w_tangle
+        # The lead hand keeping time over the other on a drum, as on a hi-hat set low:
+        # its stick comes down onto the cymbal from above, so it is cramped, not tangled.
+        over = (pr[1] - pl[1]) * (1.0 if lead == "RH" else -1.0)
+        lead_hit, other_hit = (rs.hit, ls.hit) if lead == "RH" else (ls.hit, rs.hit)
+        if over > -0.02 and geo.role[lead_hit] in ("hihat", "ride") and geo.role[
+                other_hit] not in CYMBAL_ROLES:
+            cost = lim.w_crossed + lim.w_flat_cross * (0.12 - over) / 0.12
         # The other hand struck a moment ago and is already on its way (a run moving
         # around the kit): the arms pass, they do not stay tangled.
         idle = ls if rs.time >= ls.time else rs
         if now - idle.time < lim.in_transit and idle.time < now:
-            return lim.w_passing
-        return lim.w_tangle
+            cost = min(cost, lim.w_passing)
+        return cost
 
     # DP over instants. State: (RH state, LH state) -> (cost, back-pointer).
     start = (HandState(None, -INF), HandState(None, -INF))
@@ -366,6 +416,9 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             pinned = {strokes[i].hitpoint: force[i] for i in idx if i in force}
             options = [o for o in options
                        if all(o.get(hand) == h for h, hand in pinned.items())] or options
+        keep = {}
+        if prefer:
+            keep = {strokes[i].hitpoint: prefer[i] for i in idx if prefer.get(i) in HANDS}
         nxt: dict = {}
         for state, (c0, _, _) in frontier.items():
             rs, ls = state
@@ -375,10 +428,12 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
                 for hand, hid in opt.items():
                     hs = rs if hand == "RH" else ls
                     cym = _time_keeping(geo, hid)
-                    sc, _ = stroke_cost(hand, hs, hid, now, cym,
-                                        not cym and gap < lim.comfort_drum)
+                    sc, _, dbl = stroke_cost(hand, hs, hid, now, cym,
+                                             not cym and gap < lim.comfort_drum)
                     c += sc
-                    new[hand] = HandState(hid, now)
+                    if hid in keep and keep[hid] != hand:
+                        c += lim.w_keep
+                    new[hand] = HandState(hid, now, dbl)
                     # In a run (strokes too close for one hand's comfort) the lead hand
                     # takes the strong subdivision.
                     in_run = len(opt) == 1 and strong is not None and gap < (
@@ -435,17 +490,20 @@ def unreachable_strokes(kit: Kit, strokes: list[Stroke],
     previous stroke, or too far to travel at the maximum tip speed)."""
     lim = limits or PlannerLimits()
     geo = KitGeometry.of(kit)
-    last: dict[str, tuple[float, str]] = {}
+    last: dict[str, tuple[float, str, bool]] = {}
     bad = []
     for i, s in enumerate(strokes):
         if s.limb not in HANDS:
             continue
+        double = False
         if s.limb in last:
-            t0, h0 = last[s.limb]
+            t0, h0, d0 = last[s.limb]
             dt = s.time - t0
             d = float(np.linalg.norm(geo.positions[s.hitpoint] - geo.positions[h0]))
-            if dt < lim.min_interval - 1e-9 or (dt > 0 and d / dt > lim.max_tip_speed):
+            double = is_double(geo, lim, h0, d0, s.hitpoint, dt)
+            if (dt < lim.min_interval - 1e-9 and not double) or (
+                    dt > 0 and d / dt > lim.max_tip_speed):
                 bad.append(i)
-        last[s.limb] = (s.time, s.hitpoint)
+        last[s.limb] = (s.time, s.hitpoint, double)
     return bad
 
