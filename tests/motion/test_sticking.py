@@ -1,0 +1,233 @@
+"""A sticking a student can practise (issue 9, decision 0008): the same when slowed down,
+changed only where a faster tempo makes it unplayable, changed only near an edit, mirrored
+with the kit, reach-aware and the same for the timeline and the 3D drummer."""
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from core.document import Document, SetNote, SetTempo
+from core.kit import ops
+from core.kit.files import load_kit, save_kit
+from core.motion.performance import Performance
+from core.motion.plan import planned_strokes, stroke_key
+from core.motion.planner import unreachable_strokes
+from core.song.files import load_song, save_song
+from core.song.model import Block, Note, Song
+from core.song.rules import song_violations
+
+ROOT = Path(__file__).resolve().parents[2]
+DEMOS = sorted((ROOT / "songs").glob("*.toml"))
+MIRROR = str.maketrans({"R": "L", "L": "R"})
+
+
+def limbs(ss) -> list[str | None]:
+    return [s.limb for s in ss]
+
+
+def bar_hands(ss, block: int) -> str:
+    """The hands of one block's stick strokes, grouped by beat: "RLRL RLRL ..."."""
+    beats: dict[int, str] = {}
+    for s in ss:
+        if s.block == block and s.limb in ("RH", "LH"):
+            beats[s.step // 8] = beats.get(s.step // 8, "") + s.limb[0]
+    return " ".join(beats[b] for b in sorted(beats))
+
+
+@pytest.mark.parametrize("path", DEMOS, ids=[p.stem for p in DEMOS])
+def test_slowing_down_keeps_the_sticking(path):
+    song, kit = load_song(path)
+    full = planned_strokes(kit, song)
+    for share in (0.5, 0.75):
+        slow = planned_strokes(kit, song, song.tempo * share)
+        assert [stroke_key(s) for s in slow] == [stroke_key(s) for s in full]
+        assert limbs(slow) == limbs(full), f"{path.stem} at {share:.0%} of its tempo"
+
+
+def test_tom_fill_is_singles_at_every_practice_tempo():
+    song, kit = load_song(ROOT / "songs" / "tom-fill.toml")
+    for tempo in (40, 50, 60, 80, 110):
+        assert bar_hands(planned_strokes(kit, song, tempo), 1) == "RLRL RLRL RLRL RLRL", tempo
+    # A song written that slow is planned as at PLAN_TEMPO_FLOOR: a fill is still singles.
+    slow_song = copy.deepcopy(song)
+    slow_song.tempo = 40.0
+    assert bar_hands(planned_strokes(kit, slow_song), 1) == "RLRL RLRL RLRL RLRL"
+
+
+@pytest.mark.parametrize("path", DEMOS, ids=[p.stem for p in DEMOS])
+def test_faster_changes_only_what_becomes_unplayable(path):
+    song, kit = load_song(path)
+    base = {stroke_key(s): s.limb for s in planned_strokes(kit, song)}
+    fast = planned_strokes(kit, song, 200)
+    assert unreachable_strokes(kit, fast) == []
+    # The song's own sticking at 200 BPM: what it cannot play is all that may change.
+    kept = [replace(s, limb=base[stroke_key(s)]) for s in fast]
+    changed = [i for i, (a, b) in enumerate(zip(fast, kept)) if a.limb != b.limb]
+    if changed:
+        assert unreachable_strokes(kit, kept), f"{path.stem}: changed a playable sticking"
+
+
+def test_funk_at_200_keeps_the_hands_roles():
+    song, kit = load_song(ROOT / "songs" / "funk-16ths.toml")
+    fast = planned_strokes(kit, song, 200)
+    assert limbs(fast) == limbs(planned_strokes(kit, song))
+    hat = {s.limb for s in fast if s.hitpoint.startswith("hihat/")}
+    assert hat == {"RH"}
+
+
+def low_hihat(kit):
+    kit = copy.deepcopy(kit)
+    ops.move_part(kit, "hihat", "y", -0.16)  # as far down as the stand goes (16 cm)
+    return kit
+
+
+@pytest.mark.parametrize("path", DEMOS, ids=[p.stem for p in DEMOS])
+def test_a_low_hihat_does_not_swap_the_hands_on_the_backbeat(path):
+    song, kit = load_song(path)
+    ss = planned_strokes(low_hihat(kit), song)
+    by_tick: dict[int, dict[str, str]] = {}
+    for s in ss:
+        if s.limb in ("RH", "LH"):
+            by_tick.setdefault(s.tick, {})[s.hitpoint.split("/")[0]] = s.limb
+    for tick, hits in by_tick.items():
+        if "hihat" in hits and "snare" in hits:
+            assert (hits["hihat"], hits["snare"]) == ("RH", "LH"), (path.stem, tick)
+
+
+def groove_with_ghosts(kit, tempo):
+    """16th hats, backbeats, and a ghost note a third of a step before the next 1/32:
+    2/3 of a 1/32 step after each backbeat (48-62 ms at 80-104 BPM)."""
+    doc = Document(copy.deepcopy(kit), Song(blocks=[Block()]))
+    doc.apply(SetTempo(tempo))
+    for s in range(0, 32, 2):
+        doc.apply(SetNote(0, "hihat/bow", s, 80))
+    for s in (8, 24):
+        doc.apply(SetNote(0, "snare/head", s, 110))
+        doc.apply(SetNote(0, "snare/head", s + 1, 30, -1))
+    for s in (0, 16):
+        doc.apply(SetNote(0, "kick/pedal", s, 100))
+    return doc.kit, doc.song
+
+
+@pytest.mark.parametrize("tempo", [81, 96, 104])
+def test_a_ghost_right_after_the_backbeat_is_a_left_hand_double(default_kit, tempo):
+    kit, song = groove_with_ghosts(default_kit, tempo)
+    ss = planned_strokes(kit, song)
+    snare = [s for s in ss if s.hitpoint == "snare/head"]
+    assert 0.048 <= snare[1].time - snare[0].time <= 0.062
+    assert {s.limb for s in snare} == {"LH"}
+    assert {s.limb for s in ss if s.hitpoint == "hihat/bow"} == {"RH"}
+    assert unreachable_strokes(kit, ss) == []
+
+
+def test_no_triple_at_double_speed(default_kit):
+    # Three strokes 52 ms apart on the snare: one hand plays two of them, not three.
+    doc = Document(copy.deepcopy(default_kit), Song(blocks=[Block()]))
+    doc.apply(SetTempo(96))
+    for step, off in ((8, 0), (9, -1), (10, 1)):
+        doc.apply(SetNote(0, "snare/head", step, 90, off))
+    ss = planned_strokes(doc.kit, doc.song)
+    assert unreachable_strokes(doc.kit, ss) == []
+    assert sorted(s.limb for s in ss) in (["LH", "LH", "RH"], ["LH", "RH", "RH"])
+
+
+def song_of_bars(song: Song, times: int = 3) -> Song:
+    """The demo's blocks played ``times`` over, as one longer song to edit."""
+    out = copy.deepcopy(song)
+    out.blocks = [copy.deepcopy(b) for _ in range(times) for b in song.blocks]
+    return out
+
+
+def placed(kit, song):
+    starts = [0]
+    for b in song.blocks:
+        starts.append(starts[-1] + b.length)
+    return {(s.block, s.step, s.offset, s.hitpoint, getattr(s, "grace", 0)):
+            (starts[s.block] + s.step, s.limb) for s in planned_strokes(kit, song)}, starts
+
+
+@pytest.mark.parametrize("path", DEMOS, ids=[p.stem for p in DEMOS])
+def test_an_edit_changes_the_sticking_only_near_it(path):
+    song0, kit = load_song(path)
+    song = song_of_bars(song0)
+    bar = song.meter.bar_steps
+    base, starts = placed(kit, song)
+    sticks = [r.id for r in kit.hitpoints() if r.hitpoint.kind in ("tip", "shoulder")]
+    edits = 0
+    for bi, block in enumerate(song.blocks):
+        notes = sorted(block.notes)
+        # Every fourth note deleted or made a ghost; a note added on every stick row at
+        # steps spread over the block.
+        cands = [("del", k) for k in notes[::4]] + [("vel", k) for k in notes[2::4]]
+        cands += [("add", (h, (7 * j + 3 * bi) % block.length))
+                  for j, h in enumerate(sticks)]
+        for what, key in cands:
+            edited = copy.deepcopy(song)
+            b = edited.blocks[bi]
+            if what == "del":
+                del b.notes[key]
+            elif what == "vel":
+                b.notes[key] = Note(max(1, b.notes[key].velocity // 4))
+            else:
+                if key in b.notes:
+                    continue
+                b.notes[key] = Note(100)
+            if song_violations(kit, edited):
+                continue
+            edits += 1
+            at = starts[bi] + key[1]
+            new, _ = placed(kit, edited)
+            far = [(k, base[k][1], new[k][1]) for k in base
+                   if k in new and abs(base[k][0] - at) > bar and new[k][1] != base[k][1]]
+            assert not far, f"{path.stem}: {what} {key} in block {bi + 1} changed {far[:3]}"
+    assert edits >= 20
+
+
+@pytest.mark.parametrize("path", DEMOS, ids=[p.stem for p in DEMOS])
+def test_mirrored_kit_mirrors_every_limb_feet_included(path):
+    song, kit = load_song(path)
+    lefty = ops.mirror_kit(kit)
+    a = [s.limb for s in planned_strokes(kit, song)]
+    b = [s.limb for s in planned_strokes(lefty, song)]
+    assert b == [x.translate(MIRROR) for x in a]
+    assert {"RF", "LF"} & set(a)
+
+
+def second_crash_on_the_left(kit):
+    """A second crash far out on the left, where the right arm cannot reach it."""
+    kit = copy.deepcopy(kit)
+    stand = ops.add_part(kit, kit.root.id, "cymbal-boom-stand")
+    ops.add_part(kit, stand.id, "crash", "crash2")
+    ops.set_position(kit, stand.id, "x", 0.6)
+    ops.set_position(kit, stand.id, "z", 1.2)
+    return kit
+
+
+def test_timeline_and_drummer_agree_on_a_kit_with_a_second_crash(tmp_path, default_kit):
+    kit = second_crash_on_the_left(default_kit)
+    song, _ = load_song(ROOT / "songs" / "rock-beat.toml", kit)
+    for b in song.blocks:
+        b.notes.pop(("hihat/bow", 0), None)
+        b.notes[("crash2/edge", 0)] = Note(110)
+    ss = planned_strokes(kit, song)
+    # Without the drummer's reach the geometry alone would send the right hand there.
+    blind = planned_strokes(kit, song, reach=None)
+    assert {s.limb for s in blind if s.hitpoint == "crash2/edge"} != {"LH"}
+    assert {s.limb for s in ss if s.hitpoint == "crash2/edge"} == {"LH"}
+    perf = Performance.build(kit, song)
+    assert limbs(perf.strokes) == limbs(ss)
+    # The command line plans the same.
+    save_kit(kit, tmp_path / "two-crashes.toml")
+    kit_file = load_kit(tmp_path / "two-crashes.toml")
+    save_song(song, tmp_path / "song.toml", kit_file)
+    out = subprocess.run([sys.executable, "-m", "core.cli", "timeline",
+                          str(tmp_path / "song.toml"), "--json"], capture_output=True,
+                         text=True, cwd=ROOT, timeout=120, check=False)
+    assert out.returncode == 0, out.stderr
+    assert [s["limb"] for s in json.loads(out.stdout)["strokes"]] == limbs(ss)
