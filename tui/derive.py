@@ -85,7 +85,9 @@ class Deriver:
 
         while (job := self._next()) is not None:
             try:
-                self.on_sticking(job.revision, planned_strokes(job.kit, job.song))
+                # The same reach-aware plan the performance below plays.
+                self.on_sticking(job.revision, planned_strokes(job.kit, job.song,
+                                                               figure=self.figure))
                 if self.after is not None:
                     self.after(job)
                 if self.on_performance is not None and not self._superseded():

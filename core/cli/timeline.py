@@ -35,14 +35,19 @@ def run(args) -> int:
         doc = {"tempo": tempo, "length": length,
                "strokes": [{"time": s.time, "hitpoint": s.hitpoint, "role": s.role,
                             "limb": s.limb, "velocity": s.velocity, "kind": s.kind,
-                            "block": s.block + 1, "step": s.step, "offset": s.offset}
+                            "block": s.block + 1, "step": s.step, "offset": s.offset,
+                            "set": s.set_hand is not None, "grace": s.grace}
                            for s in ss]}
         print(json.dumps(doc, indent=1))
         return 0
     print(f"{song.title}: {len(ss)} strokes, {length:.3f} s at {tempo:g} BPM")
+    if any(s.set_hand or s.grace for s in ss):
+        print("limb*: the hand set in the song; g: a grace note")
     print(f"{'time s':>9}  {'block':>5} {'step':>5}  {'hitpoint':<18} {'limb':<4} vel")
     for s in ss:
         mark = {1: "+", -1: "-"}.get(s.offset, "")
+        limb = (s.limb or "-") + ("*" if s.set_hand else "")
+        grace = "  g" if s.grace else ""
         print(f"{s.time:9.4f}  {s.block + 1:5d} {s.step:4d}{mark:1}  {s.hitpoint:<18} "
-              f"{s.limb or '-':<4} {s.velocity}")
+              f"{limb:<4} {s.velocity}{grace}")
     return 0

@@ -51,20 +51,22 @@ def stroke_key(s: Stroke) -> tuple:
 
 def planned_strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None = None,
                     loops: int = 1, planner: str | None = None,
-                    reach: dict[tuple[str, str], bool] | str | None = AUTO) -> list[Stroke]:
+                    reach: dict[tuple[str, str], bool] | str | None = AUTO,
+                    figure=None) -> list[Stroke]:
     """``strokes`` at ``tempo`` with each one's limb chosen by the hand planner (the song's
     own planner, or ``planner`` when given, or the default).
 
     The sticking is the one planned at ``plan_tempo(song)``; played slower it is the same,
     played faster only what that tempo makes unplayable changes. ``reach``: a table
-    (hand, hitpoint) -> reachable, ``AUTO`` (the default drummer at this kit, cached) or
-    None (no reach limits: only for tests of the planner alone)."""
+    (hand, hitpoint) -> reachable, ``AUTO`` (the drummer at this kit, cached: ``figure``,
+    core.motion.figure, or the default one) or None (no reach limits: only for tests of
+    the planner alone)."""
     tempo = float(tempo or song.tempo)
     name = planner or song.planner or DEFAULT_PLANNER
     if isinstance(reach, str):
         if reach != AUTO:
             raise ValueError(f"reach must be a table, {AUTO!r} or None, not {reach!r}")
-        reach = reach_table(kit)
+        reach = reach_table(kit, figure)
     base = plan_tempo(song)
     ss = strokes(kit, song, tempo, block, loops)
     if abs(tempo - base) < 1e-9:
@@ -96,21 +98,23 @@ def kit_geometry_key(kit: Kit) -> tuple:
     return (tuple(np.round(kit.throne_position, 4)), round(kit.throne_height, 4), parts, hits)
 
 
-def reach_table(kit: Kit) -> dict[tuple[str, str], bool]:
-    """(hand, hitpoint) -> whether the default drummer seated at ``kit`` reaches it (from
-    its IK impact poses, ``ArmPlanner.reach``). Costs a drummer set-up and ~40 IK solves
-    for a kit geometry not seen before (about half a second), nothing after."""
-    key = kit_geometry_key(kit)
+def reach_table(kit: Kit, figure=None) -> dict[tuple[str, str], bool]:
+    """(hand, hitpoint) -> whether the drummer (``figure``, core.motion.figure; None: the
+    default one) seated at ``kit`` reaches it, from its IK impact poses
+    (``ArmPlanner.reach``, as the performance plans). Costs a drummer set-up and ~40 IK
+    solves for a kit geometry not seen before (a few tenths of a second), nothing after."""
+    # The figure is kept in the cached value, so its id is not reused while cached.
+    key = (None if figure is None else id(figure), kit_geometry_key(kit))
     with _REACH_LOCK:
         if key in _REACH_CACHE:
             _REACH_CACHE.move_to_end(key)
-            return _REACH_CACHE[key]
+            return _REACH_CACHE[key][1]
     from core.motion.arms import ArmPlanner  # the IK: only when a plan needs it
     from core.motion.rig import DrummerRig
 
-    table = ArmPlanner(DrummerRig.for_kit(kit), kit).reach()
+    table = ArmPlanner(DrummerRig.for_kit(kit, figure), kit).reach()
     with _REACH_LOCK:
-        _REACH_CACHE[key] = table
+        _REACH_CACHE[key] = (figure, table)
         while len(_REACH_CACHE) > _REACH_CACHE_SIZE:
             _REACH_CACHE.popitem(last=False)
     return table

@@ -36,6 +36,7 @@ from core.timeline import Stroke
 
 DEFAULT_PLANNER = "natural"
 HANDS = ("RH", "LH")
+OTHER = {"RH": "LH", "LH": "RH"}
 CYMBAL_ROLES = ("hihat", "ride", "crash", "splash", "china")
 INF = float("inf")
 
@@ -143,17 +144,34 @@ def plan(kit: Kit, strokes: list[Stroke], planner: str = DEFAULT_PLANNER,
 # ---- instants ------------------------------------------------------------------------------
 
 
-def _instants(strokes: list[Stroke], geo: KitGeometry) -> list[tuple[int, float, list[int]]]:
-    """Stick strokes grouped by tick: (tick, time, stroke indices)."""
+def _instants(strokes: list[Stroke], geo: KitGeometry, graces: bool = True
+              ) -> list[tuple[int, float, list[int]]]:
+    """Stick strokes grouped by instant: (tick, time, stroke indices). A grace note is an
+    instant of its own (its main note's tick, an earlier time); ``graces=False`` leaves
+    them out."""
     out: list[tuple[int, float, list[int]]] = []
+    last = None
     for i, s in enumerate(strokes):
-        if geo.kind.get(s.hitpoint) not in STICK_KINDS:
+        if geo.kind.get(s.hitpoint) not in STICK_KINDS or (s.grace and not graces):
             continue
-        if out and out[-1][0] == s.tick:
+        if out and last == (s.tick, s.grace):
             out[-1][2].append(i)
         else:
             out.append((s.tick, s.time, [i]))
+            last = (s.tick, s.grace)
     return out
+
+
+def _set_hands(strokes: list[Stroke]) -> dict[int, str]:
+    """The hands the user set (index -> hand): every planner keeps them."""
+    return {i: s.set_hand for i, s in enumerate(strokes) if s.grace == 0 and s.set_hand in HANDS}
+
+
+def _main_of_graces(strokes: list[Stroke]) -> dict[int, int]:
+    """Grace stroke index -> the index of its main note."""
+    mains = {(s.tick, s.hitpoint): i for i, s in enumerate(strokes) if s.grace == 0}
+    return {i: mains[(s.tick, s.hitpoint)] for i, s in enumerate(strokes)
+            if s.grace and (s.tick, s.hitpoint) in mains}
 
 
 # ---- feet ----------------------------------------------------------------------------------
@@ -212,7 +230,8 @@ def _plan_thesis(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits)
     out: dict[int, str] = {}
     last_hihat_hand: str | None = None
     last_step = {"RH": None, "LH": None}  # absolute 1/32 step of each hand's last stroke
-    for tick, _time, idx in _instants(strokes, geo):
+    pinned = _set_hands(strokes)
+    for tick, _time, idx in _instants(strokes, geo, graces=False):
         step_now = tick / 3.0
 
         def still(hand: str, now: float = step_now) -> float:
@@ -245,15 +264,28 @@ def _plan_thesis(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits)
             pl, pr = geo.positions[hit_l], geo.positions[hit_r]
             if pl[0] < pr[0] and pl[1] > pr[1]:  # hitL right of and above hitR
                 hit_l, hit_r = hit_r, hit_l
+        chosen = {}
         for i in idx:
             h = strokes[i].hitpoint
             hand = "RH" if h == hit_r else ("LH" if h == hit_l else None)
-            if hand is None:
-                continue
+            if hand is not None:
+                chosen[i] = hand
+        # A hand the user set wins; the other stroke of the instant takes the other hand.
+        for i, hand in pinned.items():
+            if i in idx:
+                for j in list(chosen):
+                    if j != i and chosen[j] == hand and j not in pinned:
+                        chosen[j] = OTHER[hand]
+                chosen[i] = hand
+        for i, hand in chosen.items():
             out[i] = hand
             last_step[hand] = step_now
-            if geo.role[h] == "hihat":
+            if geo.role[strokes[i].hitpoint] == "hihat":
                 last_hihat_hand = hand
+    # A grace note is played by the hand its main note leaves free.
+    for g, m in _main_of_graces(strokes).items():
+        if m in out:
+            out[g] = OTHER[out[m]]
     return out
 
 
@@ -275,15 +307,16 @@ def is_double(geo: KitGeometry, lim: PlannerLimits, prev_hit: str | None, prev_d
             < lim.min_interval - 1e-9 and geo.part[prev_hit] == geo.part[hid])
 
 
-def _subdivision_strong(strokes: list[Stroke], inst: list, k: int) -> bool | None:
-    """Is instant ``k`` on the strong half of its local subdivision (R of R L R L)?
-    None when the spacing is not a grid of whole steps (triplets) or not a run."""
-    tick = inst[k][0]
+def _subdivision_strong(ticks: list[int], k: int) -> bool | None:
+    """Is the instant at ``ticks[k]`` (the ticks of the grid's notes, graces left out) on
+    the strong half of its local subdivision (R of R L R L)? None when the spacing is not a
+    grid of whole steps (triplets) or not a run."""
+    tick = ticks[k]
     gaps = []
     if k > 0:
-        gaps.append(tick - inst[k - 1][0])
-    if k + 1 < len(inst):
-        gaps.append(inst[k + 1][0] - tick)
+        gaps.append(tick - ticks[k - 1])
+    if k + 1 < len(ticks):
+        gaps.append(ticks[k + 1] - tick)
     if not gaps:
         return None
     g = min(gaps)
@@ -321,9 +354,10 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
         return geo.positions[hs.hit]
 
     def stroke_cost(hand: str, hs: HandState, hid: str, now: float, is_cymbal_time: bool,
-                    in_run: bool = False):
-        """Cost for ``hand`` to strike ``hid`` at ``now`` coming from ``hs``; and whether
-        it is physically impossible."""
+                    in_run: bool = False, tied: bool = False):
+        """Cost for ``hand`` to strike ``hid`` at ``now`` coming from ``hs``; whether it
+        is physically impossible; whether it is the second stroke of a double. ``tied``:
+        the second grace note of a drag, a buzz off the first (no interval limits)."""
         cost = 0.0
         bad = False
         dt = now - hs.time
@@ -332,7 +366,7 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
         d = float(np.linalg.norm(p1 - p0))
         cost += lim.w_travel * d
         double = False
-        if dt < INF:
+        if dt < INF and not tied:
             if dt < lim.min_interval - 1e-9:
                 double = is_double(geo, lim, hs.hit, hs.double, hid, dt)
                 bad = not double
@@ -396,58 +430,96 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             cost = min(cost, lim.w_passing)
         return cost
 
+    # Grace notes: the first grace of a note (the earliest) by either hand, the next ones
+    # by the same hand, the main note by the other.
+    grace_of = _main_of_graces(strokes)
+    grace_time = {(m, strokes[g].grace): strokes[g].time for g, m in grace_of.items()}
+    first_grace = {m: t for (m, n), t in grace_time.items() if n == 1}  # main -> its grace
+    earlier_grace = {g: grace_time[(m, strokes[g].grace + 1)] for g, m in grace_of.items()
+                     if (m, strokes[g].grace + 1) in grace_time}  # a drag's second grace
+    pins = {**_set_hands(strokes), **(force or {})}
+    main_ticks = [t for t, _, idx in inst if strokes[idx[0]].grace == 0]
+    main_times = [strokes[idx[0]].time for _, _, idx in inst if strokes[idx[0]].grace == 0]
+
+    def admissible(opt: dict, idx: list[int], rs: HandState, ls: HandState) -> bool:
+        """The grace rules on one state: the main note not by the hand that just played
+        its grace, a drag's second grace by the hand of its first."""
+        for hand, hid in opt.items():
+            hs = rs if hand == "RH" else ls
+            for i in idx:
+                if strokes[i].hitpoint != hid:
+                    continue
+                if i in first_grace and hs.hit == hid and hs.time == first_grace[i]:
+                    return False
+                if i in earlier_grace and not (hs.hit == hid and hs.time == earlier_grace[i]):
+                    return False
+        return True
+
     # DP over instants. State: (RH state, LH state) -> (cost, back-pointer).
     start = (HandState(None, -INF), HandState(None, -INF))
     layers: list[dict] = []
     frontier = {start: (0.0, None, None)}
     beam = 600
-    for k, (tick, now, idx) in enumerate(inst):
+    m = -1  # index among the grid's instants (graces left out)
+    for tick, now, idx in inst:
+        grace = strokes[idx[0]].grace > 0
+        if not grace:
+            m += 1
         hids = [strokes[i].hitpoint for i in idx][:2]
-        strong = _subdivision_strong(strokes, inst, k)
-        gap = min([now - inst[k - 1][1]] if k else [INF]) if k else INF
-        if k + 1 < len(inst):
-            gap = min(gap, inst[k + 1][1] - now)
-        options = []
+        strong = None if grace else _subdivision_strong(main_ticks, m)
+        gap = INF
+        if not grace:
+            if m > 0:
+                gap = now - main_times[m - 1]
+            if m + 1 < len(main_times):
+                gap = min(gap, main_times[m + 1] - now)
         if len(hids) == 1:
             options = [{"RH": hids[0]}, {"LH": hids[0]}]
         else:
             options = [{"RH": hids[0], "LH": hids[1]}, {"RH": hids[1], "LH": hids[0]}]
-        if force:
-            pinned = {strokes[i].hitpoint: force[i] for i in idx if i in force}
+        pinned = {strokes[i].hitpoint: pins[i] for i in idx if i in pins}
+        if pinned:
             options = [o for o in options
                        if all(o.get(hand) == h for h, hand in pinned.items())] or options
+        tied = {strokes[i].hitpoint for i in idx if i in earlier_grace}
         keep = {}
         if prefer:
             keep = {strokes[i].hitpoint: prefer[i] for i in idx if prefer.get(i) in HANDS}
         nxt: dict = {}
-        for state, (c0, _, _) in frontier.items():
-            rs, ls = state
-            for opt in options:
-                c = c0
-                new = {"RH": rs, "LH": ls}
-                for hand, hid in opt.items():
-                    hs = rs if hand == "RH" else ls
-                    cym = _time_keeping(geo, hid)
-                    sc, _, dbl = stroke_cost(hand, hs, hid, now, cym,
-                                             not cym and gap < lim.comfort_drum)
-                    c += sc
-                    if hid in keep and keep[hid] != hand:
-                        c += lim.w_keep
-                    new[hand] = HandState(hid, now, dbl)
-                    # In a run (strokes too close for one hand's comfort) the lead hand
-                    # takes the strong subdivision.
-                    in_run = len(opt) == 1 and strong is not None and gap < (
-                        lim.comfort_cymbal if cym else lim.comfort_drum)
-                    if in_run and strong and hand != lead:  # the other hand on the beat
-                        c += lim.w_lead
-                c += crossing_cost(new["RH"], new["LH"], now)
-                key = _state_key(new["RH"], new["LH"], now, lim)
-                if key not in nxt or c < nxt[key][0]:
-                    nxt[key] = (c, state, opt)
+        for strict in (True, False):  # the grace rules, unless no state can keep them
+            for state, (c0, _, _) in frontier.items():
+                rs, ls = state
+                for opt in options:
+                    if strict and not admissible(opt, idx, rs, ls):
+                        continue
+                    c = c0
+                    new = {"RH": rs, "LH": ls}
+                    for hand, hid in opt.items():
+                        hs = rs if hand == "RH" else ls
+                        cym = _time_keeping(geo, hid)
+                        sc, _, dbl = stroke_cost(hand, hs, hid, now, cym,
+                                                 not cym and gap < lim.comfort_drum,
+                                                 hid in tied)
+                        c += sc
+                        if hid in keep and keep[hid] != hand:
+                            c += lim.w_keep
+                        new[hand] = HandState(hid, now, dbl)
+                        # In a run (strokes too close for one hand's comfort) the lead
+                        # hand takes the strong subdivision.
+                        in_run = len(opt) == 1 and strong is not None and gap < (
+                            lim.comfort_cymbal if cym else lim.comfort_drum)
+                        if in_run and strong and hand != lead:  # the other hand on the beat
+                            c += lim.w_lead
+                    c += crossing_cost(new["RH"], new["LH"], now)
+                    key = _state_key(new["RH"], new["LH"], now, lim)
+                    if key not in nxt or c < nxt[key][0]:
+                        nxt[key] = (c, state, opt)
+            if nxt:
+                break
         if len(nxt) > beam:
             nxt = dict(sorted(nxt.items(), key=lambda kv: kv[1][0])[:beam])
         layers.append(nxt)
-        frontier = {k2: v for k2, v in nxt.items()}
+        frontier = nxt
     # Back-track the cheapest path.
     state = min(frontier, key=lambda s: frontier[s][0])
     total = frontier[state][0]
@@ -490,20 +562,23 @@ def unreachable_strokes(kit: Kit, strokes: list[Stroke],
     previous stroke, or too far to travel at the maximum tip speed)."""
     lim = limits or PlannerLimits()
     geo = KitGeometry.of(kit)
-    last: dict[str, tuple[float, str, bool]] = {}
+    last: dict[str, tuple[float, str, bool, Stroke]] = {}
     bad = []
     for i, s in enumerate(strokes):
         if s.limb not in HANDS:
             continue
         double = False
         if s.limb in last:
-            t0, h0, d0 = last[s.limb]
+            t0, h0, d0, s0 = last[s.limb]
             dt = s.time - t0
             d = float(np.linalg.norm(geo.positions[s.hitpoint] - geo.positions[h0]))
             double = is_double(geo, lim, h0, d0, s.hitpoint, dt)
-            if (dt < lim.min_interval - 1e-9 and not double) or (
-                    dt > 0 and d / dt > lim.max_tip_speed):
+            # A drag's two grace notes are one motion (a buzz off the first).
+            tied = (s.grace and s0.grace == s.grace + 1 and s0.tick == s.tick
+                    and s0.hitpoint == s.hitpoint)
+            if not tied and ((dt < lim.min_interval - 1e-9 and not double) or (
+                    dt > 0 and d / dt > lim.max_tip_speed)):
                 bad.append(i)
-        last[s.limb] = (s.time, s.hitpoint, double)
+        last[s.limb] = (s.time, s.hitpoint, double, s)
     return bad
 

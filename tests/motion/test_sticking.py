@@ -231,3 +231,135 @@ def test_timeline_and_drummer_agree_on_a_kit_with_a_second_crash(tmp_path, defau
                          text=True, cwd=ROOT, timeout=120, check=False)
     assert out.returncode == 0, out.stderr
     assert [s["limb"] for s in json.loads(out.stdout)["strokes"]] == limbs(ss)
+
+
+# ---- the user's own sticking (issue 11 item 5) ----------------------------------------------
+
+PARADIDDLE = "RLRR LRLL"
+
+
+def paradiddle_song(kit, tempo=100):
+    """Two bars of 16th-note paradiddles on the snare, every hand set, kick on the beat."""
+    song = Song(blocks=[Block(), Block()])
+    song.tempo = float(tempo)
+    hands = PARADIDDLE.replace(" ", "") * 2
+    for b in song.blocks:
+        for i, h in enumerate(hands):
+            b.notes[("snare/head", 2 * i)] = Note(100 if i % 4 == 0 else 70, hand=h)
+        for s in (0, 8, 16, 24):
+            b.notes[("kick/pedal", s)] = Note(100)
+    assert song_violations(kit, song) == []
+    return song
+
+
+def hands_on(ss, hid: str) -> str:
+    return "".join(s.limb[0] for s in ss if s.hitpoint == hid)
+
+
+@pytest.mark.parametrize("planner", ["natural", "thesis"])
+def test_a_paradiddle_with_set_hands_is_played_as_written(default_kit, planner):
+    song = paradiddle_song(default_kit)
+    want = PARADIDDLE.replace(" ", "") * 4
+    assert hands_on(planned_strokes(default_kit, song, planner=planner), "snare/head") == want
+    # Slower and faster too: a set hand is never re-planned.
+    for tempo in (50, 160):
+        got = hands_on(planned_strokes(default_kit, song, tempo, planner=planner), "snare/head")
+        assert got == want, tempo
+    # Left to itself the planner plays singles: the set hands are what makes the rudiment.
+    free = copy.deepcopy(song)
+    for b in free.blocks:
+        for k, n in b.notes.items():
+            b.notes[k] = Note(n.velocity)
+    assert hands_on(planned_strokes(default_kit, free), "snare/head") != want
+
+
+def test_the_drummer_and_the_command_line_play_the_set_paradiddle(tmp_path, default_kit):
+    song = paradiddle_song(default_kit)
+    want = PARADIDDLE.replace(" ", "") * 4
+    perf = Performance.build(default_kit, song)
+    assert hands_on(perf.strokes, "snare/head") == want
+    kit_path = tmp_path / "kit.toml"
+    save_kit(copy.deepcopy(default_kit), kit_path)
+    save_song(song, tmp_path / "paradiddle.toml", load_kit(kit_path))
+    out = subprocess.run([sys.executable, "-m", "core.cli", "timeline",
+                          str(tmp_path / "paradiddle.toml"), "--json"], capture_output=True,
+                         text=True, cwd=ROOT, timeout=120, check=False)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)["strokes"]
+    snare = [s for s in doc if s["hitpoint"] == "snare/head"]
+    assert "".join(s["limb"][0] for s in snare) == want
+    assert all(s["set"] for s in snare)
+    assert not any(s["set"] for s in doc if s["hitpoint"] == "kick/pedal")
+    assert {"time", "hitpoint", "role", "limb", "velocity", "kind", "block", "step",
+            "offset"} <= set(doc[0])
+    text = subprocess.run([sys.executable, "-m", "core.cli", "timeline",
+                           str(tmp_path / "paradiddle.toml")], capture_output=True,
+                          text=True, cwd=ROOT, timeout=120, check=False).stdout
+    assert "RH*" in text and "LH*" in text
+
+
+@pytest.mark.parametrize("planner", ["natural", "thesis"])
+def test_the_rest_is_planned_around_a_set_hand(default_kit, planner):
+    # A rock groove with one backbeat set to the right hand: the left keeps that hi-hat
+    # stroke, everything else stays as the planner had it.
+    song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
+    before = planned_strokes(kit, song, planner=planner)
+    edited = copy.deepcopy(song)
+    edited.blocks[0].notes[("snare/head", 8)] = Note(110, hand="R")
+    after = planned_strokes(kit, edited, planner=planner)
+    at8 = {s.hitpoint: s.limb for s in after if s.block == 0 and s.step == 8}
+    assert at8["snare/head"] == "RH" and at8["hihat/bow"] == "LH"
+    assert all(s.set_hand is None or s.limb == s.set_hand for s in after)
+    others = [(a.limb, b.limb) for a, b in zip(before, after) if a.block > 0]
+    assert all(x == y for x, y in others)
+
+
+@pytest.mark.parametrize("planner", ["natural", "thesis"])
+def test_grace_notes_go_to_the_other_hand(default_kit, planner):
+    song = Song(blocks=[Block()])
+    song.tempo = 100.0
+    notes = song.blocks[0].notes
+    for s in (0, 4, 12, 16, 20, 28):
+        notes[("hihat/bow", s)] = Note(80)
+    notes[("snare/head", 8)] = Note(110, grace="flam")
+    notes[("snare/head", 24)] = Note(110, grace="drag")
+    notes[("tom1/head", 30)] = Note(110, grace="flam", hand="R")
+    assert song_violations(default_kit, song) == []
+    ss = planned_strokes(default_kit, song, planner=planner)
+    mains = {(s.tick, s.hitpoint): s.limb for s in ss if s.grace == 0}
+    graces = [s for s in ss if s.grace]
+    assert len(graces) == 4
+    for g in graces:
+        assert g.limb in ("RH", "LH") and g.limb != mains[(g.tick, g.hitpoint)]
+    assert mains[(30 * 3, "tom1/head")] == "RH"
+    if planner == "natural":
+        assert unreachable_strokes(default_kit, ss) == []
+
+
+def test_the_apps_sticking_row_is_the_drummers_plan(default_kit):
+    import threading
+
+    from tui.derive import Deriver, Job
+
+    kit = second_crash_on_the_left(default_kit)
+    song, _ = load_song(ROOT / "songs" / "rock-beat.toml", kit)
+    for b in song.blocks:
+        b.notes.pop(("hihat/bow", 0), None)
+        b.notes[("crash2/edge", 0)] = Note(110)
+    got: dict = {}
+    done = threading.Event()
+
+    def performance(rev, perf):
+        got["perf"] = perf
+        done.set()
+
+    d = Deriver(lambda rev, ss: got.setdefault("sticking", ss), performance,
+                lambda rev, exc: (got.setdefault("error", exc), done.set()), debounce_s=0.0)
+    try:
+        d.submit(Job(1, kit, song))
+        assert done.wait(120)
+    finally:
+        d.stop()
+    assert "error" not in got
+    assert limbs(got["sticking"]) == limbs(got["perf"].strokes)
+    assert {s.limb for s in got["sticking"] if s.hitpoint == "crash2/edge"} == {"LH"}
