@@ -56,6 +56,35 @@ def timeline_bench() -> None:
     print(f"  one frame for the renderer (scene_pose):         {t_scene / n * 1e6:7.1f} us")
 
 
+def plan_bench() -> None:
+    """The sticking alone (decision 0008): planned at the song's tempo, reused slower,
+    re-planned with the song-tempo plan as a preference faster; the drummer's reach table
+    per kit; and ``drumtutor timeline`` as a whole process."""
+    import subprocess
+
+    from core.motion import plan as P
+
+    song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
+    loops = int(np.ceil(180.0 / song.duration()))
+    P._REACH_CACHE.clear()
+    t0 = time.perf_counter()
+    P.reach_table(kit)
+    t_reach = time.perf_counter() - t0
+    t_cached, _ = best(lambda: P.reach_table(kit))
+    n = len(P.planned_strokes(kit, song, loops=loops))
+    print(f"sticking of rock beat x{loops} ({n} strokes), reach-aware:")
+    print(f"  reach table, new kit (drummer seated, IK impacts):  {t_reach * 1000:7.1f} ms")
+    print(f"  reach table, same kit again (cached):              {t_cached * 1000:7.3f} ms")
+    for label, tempo in (("at the song's tempo", None), ("at 50 % (song-tempo plan reused)", 50),
+                         ("at 200 BPM (re-planned, plan kept)", 200)):
+        t, _ = best(lambda tempo=tempo: P.planned_strokes(kit, song, tempo, loops=loops))
+        print(f"  plan {label:<40} {t * 1000:7.1f} ms")
+    cmd = [sys.executable, "-m", "core.cli", "timeline", str(ROOT / "songs" / "rock-beat.toml"),
+           "--loops", str(loops), "--json"]
+    t, _ = best(lambda: subprocess.run(cmd, cwd=ROOT, capture_output=True, check=True))
+    print(f"  drumtutor timeline --loops {loops} --json, whole process:  {t * 1000:7.0f} ms")
+
+
 def arm_methods_bench() -> None:
     song, kit = load_song(ROOT / "songs" / "tom-fill.toml")
     rig = DrummerRig.for_kit(kit)
@@ -117,5 +146,7 @@ def arm_methods_bench() -> None:
 
 if __name__ == "__main__":
     timeline_bench()
+    print()
+    plan_bench()
     print()
     arm_methods_bench()
