@@ -265,7 +265,7 @@ class DrumtutorApp(App):
             self.performance = None  # it belongs to the old kit
             view = self.view
             if view is not None and view.worker is not None:
-                view.worker.set_kit(self.doc.kit)
+                view.worker.set_kit(view.drawn_kit(self.doc.kit))
                 self._apply_camera()
         self.grid.follow_rows()
         self.grid.refresh(layout=True)

@@ -46,9 +46,14 @@ class ViewPane(Widget):
         self.worker = ViewportWorker(cols, rows * 2, self._pose, cols=cols, rows=rows,
                                      on_frame=self._on_frame)
         self.worker.start()
-        self.worker.set_kit(kit)
+        self.worker.set_kit(self.drawn_kit(kit))
         humanoid = self.figure.humanoid if self.figure is not None else None
         self.worker.do(lambda vp: vp.set_drummer(humanoid or load_drummer()))
+
+    def drawn_kit(self, kit):
+        """The kit as drawn: with another figure (--drummer), its throne where that
+        figure sits (core.motion.figure.Figure.fit_kit); the document's kit is untouched."""
+        return self.figure.fit_kit(kit) if self.figure is not None else kit
 
     def _pose(self, t: float):
         return self.pose_at(t)

@@ -8,8 +8,8 @@ turns a loaded figure into one that has all of them, in place:
 
 * the spine joints the figure has are given the roles above (nancy has one lumbar joint,
   dork a lumbar and a cervical one the arms hang from; a full figure has 24); a missing
-  neck becomes a zero-length joint at the head's centre, so the head can still turn
-  without turning the shoulders;
+  neck becomes a joint halfway between the head and the joint it hangs from, so the head
+  can still turn without turning the shoulders;
 * joints without limits get the default drummer's (normal adult ranges after the AAOS,
   see ``core.hanim.drummer``), a spine role the figure lacks adding its range to the
   nearest spine joint it has, so the whole back bends as far as a human back;
@@ -309,9 +309,9 @@ def fit_for_drumming(h: Humanoid, path=None) -> Fit:
     fit = Fit(source_names={j.name: j.name for j in h.joints})
     floor, top = _figure_extent(h)
     fit.height = top - floor
-    if fit.height < 0.5:
-        raise refuse(path, f"the figure is {fit.height:.2f} m tall: too small to drum "
-                     "(H-Anim figures are in metres)")
+    if not 0.5 <= fit.height <= 3.0:
+        raise refuse(path, f"the figure is {fit.height:.2f} m tall: a drummer is 0.5 to "
+                     "3 m (H-Anim figures are in metres)")
     roles, trunk = _assign_spine(h)
     for role, j in roles.items():
         _rename(h, j, role, fit)
@@ -330,7 +330,10 @@ def fit_for_drumming(h: Humanoid, path=None) -> Fit:
         else:
             if _joint(h, NECK) is not None:  # a vc4 elsewhere in the tree plays no role
                 _rename(h, _joint(h, NECK), f"{NECK}_unmapped", fit)
-            _insert_joint(h, NECK, head.parent, head, head.center, fit)
+            # Halfway down to the joint the head hangs from: the head turns about its
+            # neck, and no bone of an exported skeleton has zero length.
+            _insert_joint(h, NECK, head.parent, head,
+                          0.5 * (head.center + head.parent.center), fit)
     _apply_limits(h, roles, fit)
     tops = _choose_ankles(h, floor, fit.height, fit)
     fit.leg_length = leg_length(h)

@@ -178,6 +178,29 @@ def test_kit_parts_as_shapes(exported):
     assert "_throne" in shapes and any(s["shape"] == "capsule" for s in data["kit_shapes"])
 
 
+@pytest.mark.parametrize("which", ["dork", "synthetic"])
+def test_bvh_of_other_figures_matches_their_json(tmp_path, which):
+    if which == "dork":
+        fig = NANCY.parent / "dork-proto.wrl"
+        if not fig.is_file():
+            pytest.skip("dork absent")
+    else:
+        from core.hanim.synthetic import write_full_humanoid
+
+        fig = write_full_humanoid(tmp_path / "s", height=1.6, limits=False)
+    bvh_path, js = tmp_path / "m.bvh", tmp_path / "m.json"
+    common = ["--drummer", str(fig), "--seconds", "2", "--fps", "12"]
+    assert main(["export-motion", str(SONG), "-o", str(bvh_path), *common]) == 0
+    assert main(["export-motion", str(SONG), "-o", str(js), *common]) == 0
+    bvh, data = read_bvh(bvh_path), json.loads(js.read_text())
+    names = [j["name"] for j in bvh["joints"]]
+    idx = [data["joints"].index(n) for n in names]
+    assert all(np.linalg.norm(j["offset"]) > 0.005 for j in bvh["joints"][1:])
+    for f in (0, 11, 23):
+        pos, _ = bvh_positions(bvh, f)
+        assert np.abs(pos - np.array(data["frames"][f]["joints"])[idx]).max() < 0.001
+
+
 def test_export_with_another_figure(tmp_path):
     if not NANCY.is_file():
         pytest.skip("nancy absent")
