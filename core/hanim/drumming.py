@@ -49,6 +49,7 @@ GRIP_FORWARD = 0.064  # of the hand's length
 HAND_OF_HEIGHT = 0.108
 ANKLE_OF_HEIGHT = 0.039  # the ankle's height above the floor (Drillis & Contini)
 TOE_OF_HEIGHT, HEEL_OF_HEIGHT, SOLE_OF_HEIGHT = 0.118, 0.034, 0.011
+MAX_SLANT_DEG = 45.0  # a limb further from hanging straight down is not in the zero pose
 SITE_ABOVE_SOLE = 0.02  # m: the default drummer's toe and heel sites sit this high
 STICK_COLOUR = (0.86, 0.70, 0.46)
 
@@ -93,9 +94,17 @@ def check_drummable(h: Humanoid, path=None) -> None:
                 if not _is_below(lower, upper):
                     raise refuse(path, f"{lower.name} does not hang from {upper.name}: "
                                  f"a drummer needs {what}")
-            if np.linalg.norm(chain[-1].center - chain[0].center) < 0.05:
-                raise refuse(path, f"the {'left' if s == 'l' else 'right'} {limb} is "
-                             "shorter than 5 cm")
+            side = "left" if s == "l" else "right"
+            along = chain[-1].center - chain[0].center
+            if np.linalg.norm(along) < 0.05:
+                raise refuse(path, f"the {side} {limb} is shorter than 5 cm")
+            # The default limits are about the H-Anim zero pose's axes: a limb held out
+            # (a T-pose) would get them turned by 90 degrees.
+            slant = math.degrees(math.acos(max(-1.0, min(1.0, -along[1] / np.linalg.norm(along)))))
+            if slant > MAX_SLANT_DEG:
+                raise refuse(path, f"the {side} {limb} points {slant:.0f} degrees away from "
+                             "straight down: a figure must stand in the H-Anim zero pose "
+                             "(arms hanging at the sides)")
 
 
 def _subtree_points(j: Joint) -> np.ndarray:

@@ -176,3 +176,18 @@ def test_app_derives_the_performance_with_the_figure():
     finally:
         d.stop()
     assert got[0].rig.figure is fig and got[0].rig.skel is fig.skel
+
+
+def test_a_figure_in_a_t_pose_is_refused(tmp_path):
+    """The default limits are about the zero pose's axes: arms held out are refused."""
+    from core.hanim.drumming import fit_for_drumming
+    from core.hanim.loader import load_humanoid
+
+    h = load_humanoid(write_full_humanoid(tmp_path / "f", limits=False))
+    for s, sx in (("l", 1.0), ("r", -1.0)):
+        sh = h.joint(f"{s}_shoulder")
+        for j in sh.iter():  # swing the whole arm up to horizontal about the shoulder
+            d = j.center - sh.center
+            j.center = sh.center + np.array([sx * abs(d[1]), 0.0, d[2]])
+    with pytest.raises(HanimError, match="points 90 degrees away from straight down"):
+        fit_for_drumming(h, "tpose.wrl")
