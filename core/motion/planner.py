@@ -36,6 +36,8 @@ from core.timeline import Stroke
 
 DEFAULT_PLANNER = "natural"
 HANDS = ("RH", "LH")
+OTHER = {"RH": "LH", "LH": "RH"}
+CYMBAL_ROLES = ("hihat", "ride", "crash", "splash", "china")
 INF = float("inf")
 
 
@@ -44,6 +46,10 @@ class PlannerLimits:
     """Physical limits and comfort of a drummer's hands (seconds, metres, m/s)."""
 
     min_interval: float = 0.07  # fastest single-hand repeat (~14 strokes/s, a burst)
+    # A double (two strokes of one hand on one drum, the second off the rebound: a ghost
+    # note right after a backbeat) comes this close; not three in a row.
+    min_double: float = 0.045
+    w_double: float = 1.0
     comfort_cymbal: float = 0.15  # one-handed time-keeping is easy down to this
     comfort_drum: float = 0.30  # a run on drums alternates below this interval
     max_tip_speed: float = 6.0  # stick tip between drums
@@ -61,12 +67,17 @@ class PlannerLimits:
     w_passing: float = 0.6  # one arm passing the other in a run around the kit
     in_transit: float = 0.2  # s: a hand that struck this recently is on its way
     w_crossed: float = 0.05  # per instant: crossed over the other arm is normal, not free
+    w_flat_cross: float = 0.6  # ... the lead arm over the other at nearly the same height
     w_lead: float = 0.8
     w_reach: float = 3.0
     w_unreachable: float = 1000.0
     cross_reach: float = 0.25  # reaching this far past the other shoulder costs nothing
     w_midline: float = 1.0  # per metre a hand reaches past the body's midline ...
     midline_free: float = 0.10  # ... beyond this
+    # A stroke given another hand than the preferred plan's (the sticking planned at the
+    # song's own tempo): above every comfort cost, below the hard limits, so a faster
+    # tempo changes only what it makes unplayable.
+    w_keep: float = 60.0
 
 
 @dataclass(frozen=True)
@@ -107,10 +118,12 @@ class KitGeometry:
 
 def plan(kit: Kit, strokes: list[Stroke], planner: str = DEFAULT_PLANNER,
          bar_seconds: float = 2.0, limits: PlannerLimits | None = None,
-         reach: dict[tuple[str, str], bool] | None = None) -> list[Stroke]:
+         reach: dict[tuple[str, str], bool] | None = None,
+         prefer: dict[int, str] | None = None) -> list[Stroke]:
     """The same strokes with ``limb`` set (RH, LH, RF, LF). ``reach[(hand, hitpoint)]``
     False marks a hitpoint that hand's arm cannot reach (from the drummer's IK); the
-    natural planner never gives it that hand when the other can take it."""
+    natural planner never gives it that hand when the other can take it. ``prefer``
+    (stroke index -> limb): a sticking to keep wherever it stays playable."""
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r} (choose from {', '.join(PLANNERS)})")
     geo = KitGeometry.of(kit)
@@ -119,8 +132,11 @@ def plan(kit: Kit, strokes: list[Stroke], planner: str = DEFAULT_PLANNER,
         limits = replace(limits, rest_after=bar_seconds)
     if reach:
         geo = replace(geo, reach=dict(reach))
-    feet = _plan_feet(geo, strokes, limits)
-    hands = (_plan_thesis if planner == "thesis" else _plan_natural)(geo, strokes, limits)
+    feet = _plan_feet(geo, strokes, limits, prefer)
+    if planner == "thesis":  # counts steps, not seconds: the same at any tempo
+        hands = _plan_thesis(geo, strokes, limits)
+    else:
+        hands = _natural(geo, strokes, limits, None, prefer)[0]
     limbs = {**feet, **hands}
     return [replace(s, limb=limbs.get(i)) for i, s in enumerate(strokes)]
 
@@ -128,46 +144,80 @@ def plan(kit: Kit, strokes: list[Stroke], planner: str = DEFAULT_PLANNER,
 # ---- instants ------------------------------------------------------------------------------
 
 
-def _instants(strokes: list[Stroke], geo: KitGeometry) -> list[tuple[int, float, list[int]]]:
-    """Stick strokes grouped by tick: (tick, time, stroke indices)."""
+def _instants(strokes: list[Stroke], geo: KitGeometry, graces: bool = True
+              ) -> list[tuple[int, float, list[int]]]:
+    """Stick strokes grouped by instant: (tick, time, stroke indices). A grace note is an
+    instant of its own (its main note's tick, an earlier time); ``graces=False`` leaves
+    them out."""
     out: list[tuple[int, float, list[int]]] = []
+    last = None
     for i, s in enumerate(strokes):
-        if geo.kind.get(s.hitpoint) not in STICK_KINDS:
+        if geo.kind.get(s.hitpoint) not in STICK_KINDS or (s.grace and not graces):
             continue
-        if out and out[-1][0] == s.tick:
+        if out and last == (s.tick, s.grace):
             out[-1][2].append(i)
         else:
             out.append((s.tick, s.time, [i]))
+            last = (s.tick, s.grace)
     return out
+
+
+def _set_hands(strokes: list[Stroke]) -> dict[int, str]:
+    """The hands the user set (index -> hand): every planner keeps them."""
+    return {i: s.set_hand for i, s in enumerate(strokes) if s.grace == 0 and s.set_hand in HANDS}
+
+
+def _main_of_graces(strokes: list[Stroke]) -> dict[int, int]:
+    """Grace stroke index -> the index of its main note."""
+    mains = {(s.tick, s.hitpoint): i for i, s in enumerate(strokes) if s.grace == 0}
+    return {i: mains[(s.tick, s.hitpoint)] for i, s in enumerate(strokes)
+            if s.grace and (s.tick, s.hitpoint) in mains}
 
 
 # ---- feet ----------------------------------------------------------------------------------
 
 
-def _plan_feet(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits) -> dict[int, str]:
+FOOT_OF_KIND = {"right-foot": "RF", "left-foot": "LF"}
+
+
+def pedal_feet(geo: KitGeometry, role: str) -> set[str]:
+    """The feet that have a pedal of ``role`` (kick, hihat) under them, by the pedals'
+    hitpoint kinds: a mirrored kit's single kick pedal is the left foot's, not a double."""
+    return {FOOT_OF_KIND[k] for h, k in geo.kind.items()
+            if k in FOOT_OF_KIND and geo.role[h] == role}
+
+
+def _plan_feet(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits,
+               prefer: dict[int, str] | None = None) -> dict[int, str]:
     out: dict[int, str] = {}
-    double = any(geo.kind[h] == "left-foot" and geo.role[h] == "kick" for h in geo.kind)
-    last_left_hihat = -INF
+    # A double pedal: kick pedals under both feet.
+    double = len(pedal_feet(geo, "kick")) == 2
+    hihat_feet = pedal_feet(geo, "hihat")
+    last_hihat = -INF
     last = {"RF": -INF, "LF": -INF}
     hihat_pedal_times = sorted(s.time for s in strokes
-                               if geo.kind.get(s.hitpoint) in ("left-foot", "right-foot")
+                               if geo.kind.get(s.hitpoint) in FOOT_OF_KIND
                                and geo.role.get(s.hitpoint) == "hihat")
     for i, s in enumerate(strokes):
         kind = geo.kind.get(s.hitpoint)
-        if kind not in ("left-foot", "right-foot"):
+        if kind not in FOOT_OF_KIND:
             continue
-        foot = "LF" if kind == "left-foot" else "RF"
+        foot = FOOT_OF_KIND[kind]
         if geo.role.get(s.hitpoint) == "hihat":
-            last_left_hihat = s.time
+            last_hihat = s.time
         elif double and geo.role.get(s.hitpoint) == "kick":
-            # A double pedal: the other foot takes a kick stroke when its own foot has only
-            # just struck, if that foot is not busy on the hi-hat around this time.
             other = "LF" if foot == "RF" else "RF"
-            near_hihat = any(abs(t - s.time) < 0.25 for t in hihat_pedal_times) or (
-                s.time - last_left_hihat < 0.25)
-            if s.time - last[foot] < limits.comfort_drum and last[other] < last[foot] and not (
-                    other == "LF" and near_hihat):
-                foot = other
+            want = (prefer or {}).get(i)
+            if want in last and s.time - last[want] >= limits.min_interval - 1e-9:
+                foot = want  # the sticking planned at the song's tempo still works
+            else:
+                # The other foot takes a kick stroke when its own foot has only just
+                # struck, if that foot is not busy on the hi-hat around this time.
+                near_hihat = any(abs(t - s.time) < 0.25 for t in hihat_pedal_times) or (
+                    s.time - last_hihat < 0.25)
+                if (s.time - last[foot] < limits.comfort_drum and last[other] < last[foot]
+                        and not (other in hihat_feet and near_hihat)):
+                    foot = other
         last[foot] = s.time
         out[i] = foot
     return out
@@ -180,7 +230,8 @@ def _plan_thesis(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits)
     out: dict[int, str] = {}
     last_hihat_hand: str | None = None
     last_step = {"RH": None, "LH": None}  # absolute 1/32 step of each hand's last stroke
-    for tick, _time, idx in _instants(strokes, geo):
+    pinned = _set_hands(strokes)
+    for tick, _time, idx in _instants(strokes, geo, graces=False):
         step_now = tick / 3.0
 
         def still(hand: str, now: float = step_now) -> float:
@@ -213,15 +264,28 @@ def _plan_thesis(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits)
             pl, pr = geo.positions[hit_l], geo.positions[hit_r]
             if pl[0] < pr[0] and pl[1] > pr[1]:  # hitL right of and above hitR
                 hit_l, hit_r = hit_r, hit_l
+        chosen = {}
         for i in idx:
             h = strokes[i].hitpoint
             hand = "RH" if h == hit_r else ("LH" if h == hit_l else None)
-            if hand is None:
-                continue
+            if hand is not None:
+                chosen[i] = hand
+        # A hand the user set wins; the other stroke of the instant takes the other hand.
+        for i, hand in pinned.items():
+            if i in idx:
+                for j in list(chosen):
+                    if j != i and chosen[j] == hand and j not in pinned:
+                        chosen[j] = OTHER[hand]
+                chosen[i] = hand
+        for i, hand in chosen.items():
             out[i] = hand
             last_step[hand] = step_now
-            if geo.role[h] == "hihat":
+            if geo.role[strokes[i].hitpoint] == "hihat":
                 last_hihat_hand = hand
+    # A grace note is played by the hand its main note leaves free.
+    for g, m in _main_of_graces(strokes).items():
+        if m in out:
+            out[g] = OTHER[out[m]]
     return out
 
 
@@ -232,30 +296,33 @@ def _plan_thesis(geo: KitGeometry, strokes: list[Stroke], limits: PlannerLimits)
 class HandState:
     hit: str | None  # hitpoint the stick tip is at (None: at rest)
     time: float  # when it last struck (-inf: never)
+    double: bool = False  # that stroke was the second of a double (no third so soon)
 
 
-def _subdivision_strong(strokes: list[Stroke], inst: list, k: int) -> bool | None:
-    """Is instant ``k`` on the strong half of its local subdivision (R of R L R L)?
-    None when the spacing is not a grid of whole steps (triplets) or not a run."""
-    tick = inst[k][0]
+def is_double(geo: KitGeometry, lim: PlannerLimits, prev_hit: str | None, prev_double: bool,
+              hid: str, dt: float) -> bool:
+    """A stroke closer than a hand's single-stroke limit that is still playable: the
+    second stroke of a double on the same drum, off the rebound of the first."""
+    return (prev_hit is not None and not prev_double and lim.min_double - 1e-9 <= dt
+            < lim.min_interval - 1e-9 and geo.part[prev_hit] == geo.part[hid])
+
+
+def _subdivision_strong(ticks: list[int], k: int) -> bool | None:
+    """Is the instant at ``ticks[k]`` (the ticks of the grid's notes, graces left out) on
+    the strong half of its local subdivision (R of R L R L)? None when the spacing is not a
+    grid of whole steps (triplets) or not a run."""
+    tick = ticks[k]
     gaps = []
     if k > 0:
-        gaps.append(tick - inst[k - 1][0])
-    if k + 1 < len(inst):
-        gaps.append(inst[k + 1][0] - tick)
+        gaps.append(tick - ticks[k - 1])
+    if k + 1 < len(ticks):
+        gaps.append(ticks[k + 1] - tick)
     if not gaps:
         return None
     g = min(gaps)
     if g % 3 or g == 0:
         return None
     return (tick // g) % 2 == 0
-
-
-def _plan_natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
-                  force: dict[int, str] | None = None) -> dict[int, str]:
-    """The cheapest assignment; ``force`` (stroke index -> hand) pins some strokes, which
-    ``natural_cost`` uses to price any given sticking with the same cost model."""
-    return _natural(geo, strokes, lim, force)[0]
 
 
 def natural_cost(kit: Kit, strokes: list[Stroke], bar_seconds: float = 2.0,
@@ -270,7 +337,11 @@ def natural_cost(kit: Kit, strokes: list[Stroke], bar_seconds: float = 2.0,
 
 
 def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
-             force: dict[int, str] | None) -> tuple[dict[int, str], float]:
+             force: dict[int, str] | None, prefer: dict[int, str] | None = None
+             ) -> tuple[dict[int, str], float]:
+    """The cheapest assignment; ``force`` (stroke index -> hand) pins some strokes (which
+    ``natural_cost`` uses to price a given sticking), ``prefer`` makes others cost
+    ``w_keep`` each where they leave it."""
     inst = _instants(strokes, geo)
     if not inst:
         return {}, 0.0
@@ -283,9 +354,10 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
         return geo.positions[hs.hit]
 
     def stroke_cost(hand: str, hs: HandState, hid: str, now: float, is_cymbal_time: bool,
-                    in_run: bool = False):
-        """Cost for ``hand`` to strike ``hid`` at ``now`` coming from ``hs``; and whether
-        it is physically impossible."""
+                    in_run: bool = False, tied: bool = False):
+        """Cost for ``hand`` to strike ``hid`` at ``now`` coming from ``hs``; whether it
+        is physically impossible; whether it is the second stroke of a double. ``tied``:
+        the second grace note of a drag, a buzz off the first (no interval limits)."""
         cost = 0.0
         bad = False
         dt = now - hs.time
@@ -293,15 +365,19 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
         p1 = geo.positions[hid]
         d = float(np.linalg.norm(p1 - p0))
         cost += lim.w_travel * d
-        if dt < INF:
+        double = False
+        if dt < INF and not tied:
             if dt < lim.min_interval - 1e-9:
-                bad = True
+                double = is_double(geo, lim, hs.hit, hs.double, hid, dt)
+                bad = not double
             # Runs on the drums want alternation earlier than time-keeping on a cymbal,
             # or than a hand going between a cymbal and a drum.
             on_drums = not is_cymbal_time and hs.hit is not None and not _time_keeping(
                 geo, hs.hit)
             comfort = lim.comfort_drum if on_drums else lim.comfort_cymbal
-            if dt < comfort:  # grows to w_fast (w_run on the drums) at the hand's limit
+            if double:
+                cost += lim.w_double
+            elif dt < comfort:  # grows to w_fast (w_run on the drums) at the hand's limit
                 u = (comfort - dt) / (comfort - lim.min_interval)
                 cost += (lim.w_run if on_drums else lim.w_fast) * u * u
             if d > 1e-6 and dt > 0:
@@ -328,7 +404,7 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             cost += lim.w_midline * midline
         if bad:
             cost += lim.w_unreachable
-        return cost, bad
+        return cost, bad, double
 
     def crossing_cost(rs: HandState, ls: HandState, now: float) -> float:
         """Arms tangle only between two sticks in play; a hand at rest is out of the way."""
@@ -339,60 +415,111 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             return 0.0
         if abs(pr[1] - pl[1]) >= 0.12:  # one arm clearly over the other
             return lim.w_crossed
+        cost = lim.w_tangle
+        # The lead hand keeping time over the other on a drum, as on a hi-hat set low:
+        # its stick comes down onto the cymbal from above, so it is cramped, not tangled.
+        over = (pr[1] - pl[1]) * (1.0 if lead == "RH" else -1.0)
+        lead_hit, other_hit = (rs.hit, ls.hit) if lead == "RH" else (ls.hit, rs.hit)
+        if over > -0.02 and geo.role[lead_hit] in ("hihat", "ride") and geo.role[
+                other_hit] not in CYMBAL_ROLES:
+            cost = lim.w_crossed + lim.w_flat_cross * (0.12 - over) / 0.12
         # The other hand struck a moment ago and is already on its way (a run moving
         # around the kit): the arms pass, they do not stay tangled.
         idle = ls if rs.time >= ls.time else rs
         if now - idle.time < lim.in_transit and idle.time < now:
-            return lim.w_passing
-        return lim.w_tangle
+            cost = min(cost, lim.w_passing)
+        return cost
+
+    # Grace notes: the first grace of a note (the earliest) by either hand, the next ones
+    # by the same hand, the main note by the other.
+    grace_of = _main_of_graces(strokes)
+    grace_time = {(m, strokes[g].grace): strokes[g].time for g, m in grace_of.items()}
+    first_grace = {m: t for (m, n), t in grace_time.items() if n == 1}  # main -> its grace
+    earlier_grace = {g: grace_time[(m, strokes[g].grace + 1)] for g, m in grace_of.items()
+                     if (m, strokes[g].grace + 1) in grace_time}  # a drag's second grace
+    pins = {**_set_hands(strokes), **(force or {})}
+    main_ticks = [t for t, _, idx in inst if strokes[idx[0]].grace == 0]
+    main_times = [strokes[idx[0]].time for _, _, idx in inst if strokes[idx[0]].grace == 0]
+
+    def admissible(opt: dict, idx: list[int], rs: HandState, ls: HandState) -> bool:
+        """The grace rules on one state: the main note not by the hand that just played
+        its grace, a drag's second grace by the hand of its first."""
+        for hand, hid in opt.items():
+            hs = rs if hand == "RH" else ls
+            for i in idx:
+                if strokes[i].hitpoint != hid:
+                    continue
+                if i in first_grace and hs.hit == hid and hs.time == first_grace[i]:
+                    return False
+                if i in earlier_grace and not (hs.hit == hid and hs.time == earlier_grace[i]):
+                    return False
+        return True
 
     # DP over instants. State: (RH state, LH state) -> (cost, back-pointer).
     start = (HandState(None, -INF), HandState(None, -INF))
     layers: list[dict] = []
     frontier = {start: (0.0, None, None)}
     beam = 600
-    for k, (tick, now, idx) in enumerate(inst):
+    m = -1  # index among the grid's instants (graces left out)
+    for tick, now, idx in inst:
+        grace = strokes[idx[0]].grace > 0
+        if not grace:
+            m += 1
         hids = [strokes[i].hitpoint for i in idx][:2]
-        strong = _subdivision_strong(strokes, inst, k)
-        gap = min([now - inst[k - 1][1]] if k else [INF]) if k else INF
-        if k + 1 < len(inst):
-            gap = min(gap, inst[k + 1][1] - now)
-        options = []
+        strong = None if grace else _subdivision_strong(main_ticks, m)
+        gap = INF
+        if not grace:
+            if m > 0:
+                gap = now - main_times[m - 1]
+            if m + 1 < len(main_times):
+                gap = min(gap, main_times[m + 1] - now)
         if len(hids) == 1:
             options = [{"RH": hids[0]}, {"LH": hids[0]}]
         else:
             options = [{"RH": hids[0], "LH": hids[1]}, {"RH": hids[1], "LH": hids[0]}]
-        if force:
-            pinned = {strokes[i].hitpoint: force[i] for i in idx if i in force}
+        pinned = {strokes[i].hitpoint: pins[i] for i in idx if i in pins}
+        if pinned:
             options = [o for o in options
                        if all(o.get(hand) == h for h, hand in pinned.items())] or options
+        tied = {strokes[i].hitpoint for i in idx if i in earlier_grace}
+        keep = {}
+        if prefer:
+            keep = {strokes[i].hitpoint: prefer[i] for i in idx if prefer.get(i) in HANDS}
         nxt: dict = {}
-        for state, (c0, _, _) in frontier.items():
-            rs, ls = state
-            for opt in options:
-                c = c0
-                new = {"RH": rs, "LH": ls}
-                for hand, hid in opt.items():
-                    hs = rs if hand == "RH" else ls
-                    cym = _time_keeping(geo, hid)
-                    sc, _ = stroke_cost(hand, hs, hid, now, cym,
-                                        not cym and gap < lim.comfort_drum)
-                    c += sc
-                    new[hand] = HandState(hid, now)
-                    # In a run (strokes too close for one hand's comfort) the lead hand
-                    # takes the strong subdivision.
-                    in_run = len(opt) == 1 and strong is not None and gap < (
-                        lim.comfort_cymbal if cym else lim.comfort_drum)
-                    if in_run and strong and hand != lead:  # the other hand on the beat
-                        c += lim.w_lead
-                c += crossing_cost(new["RH"], new["LH"], now)
-                key = _state_key(new["RH"], new["LH"], now, lim)
-                if key not in nxt or c < nxt[key][0]:
-                    nxt[key] = (c, state, opt)
+        for strict in (True, False):  # the grace rules, unless no state can keep them
+            for state, (c0, _, _) in frontier.items():
+                rs, ls = state
+                for opt in options:
+                    if strict and not admissible(opt, idx, rs, ls):
+                        continue
+                    c = c0
+                    new = {"RH": rs, "LH": ls}
+                    for hand, hid in opt.items():
+                        hs = rs if hand == "RH" else ls
+                        cym = _time_keeping(geo, hid)
+                        sc, _, dbl = stroke_cost(hand, hs, hid, now, cym,
+                                                 not cym and gap < lim.comfort_drum,
+                                                 hid in tied)
+                        c += sc
+                        if hid in keep and keep[hid] != hand:
+                            c += lim.w_keep
+                        new[hand] = HandState(hid, now, dbl)
+                        # In a run (strokes too close for one hand's comfort) the lead
+                        # hand takes the strong subdivision.
+                        in_run = len(opt) == 1 and strong is not None and gap < (
+                            lim.comfort_cymbal if cym else lim.comfort_drum)
+                        if in_run and strong and hand != lead:  # the other hand on the beat
+                            c += lim.w_lead
+                    c += crossing_cost(new["RH"], new["LH"], now)
+                    key = _state_key(new["RH"], new["LH"], now, lim)
+                    if key not in nxt or c < nxt[key][0]:
+                        nxt[key] = (c, state, opt)
+            if nxt:
+                break
         if len(nxt) > beam:
             nxt = dict(sorted(nxt.items(), key=lambda kv: kv[1][0])[:beam])
         layers.append(nxt)
-        frontier = {k2: v for k2, v in nxt.items()}
+        frontier = nxt
     # Back-track the cheapest path.
     state = min(frontier, key=lambda s: frontier[s][0])
     total = frontier[state][0]
@@ -435,17 +562,23 @@ def unreachable_strokes(kit: Kit, strokes: list[Stroke],
     previous stroke, or too far to travel at the maximum tip speed)."""
     lim = limits or PlannerLimits()
     geo = KitGeometry.of(kit)
-    last: dict[str, tuple[float, str]] = {}
+    last: dict[str, tuple[float, str, bool, Stroke]] = {}
     bad = []
     for i, s in enumerate(strokes):
         if s.limb not in HANDS:
             continue
+        double = False
         if s.limb in last:
-            t0, h0 = last[s.limb]
+            t0, h0, d0, s0 = last[s.limb]
             dt = s.time - t0
             d = float(np.linalg.norm(geo.positions[s.hitpoint] - geo.positions[h0]))
-            if dt < lim.min_interval - 1e-9 or (dt > 0 and d / dt > lim.max_tip_speed):
+            double = is_double(geo, lim, h0, d0, s.hitpoint, dt)
+            # A drag's two grace notes are one motion (a buzz off the first).
+            tied = (s.grace and s0.grace == s.grace + 1 and s0.tick == s.tick
+                    and s0.hitpoint == s.hitpoint)
+            if not tied and ((dt < lim.min_interval - 1e-9 and not double) or (
+                    dt > 0 and d / dt > lim.max_tip_speed)):
                 bad.append(i)
-        last[s.limb] = (s.time, s.hitpoint)
+        last[s.limb] = (s.time, s.hitpoint, double, s)
     return bad
 
