@@ -175,8 +175,8 @@ class DrumtutorApp(App):
     def _show_preparing(self) -> None:
         """A progress line until the drummer's first performance is ready (on a first
         start numba compiles the motion kernels, ~10 s); the grid works meanwhile."""
-        if self._preparing is None:
-            return
+        if self._preparing is None or len(self.screen_stack) > 1:
+            return  # done, or a prompt is open (the status line is under it)
         started, before = self._preparing
         if self.performance is not None or self.message not in (before, self._preparing_line):
             self._preparing = None  # ready, or another message took the line

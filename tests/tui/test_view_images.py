@@ -24,6 +24,18 @@ async def _frames(pilot, view, n: int) -> None:
         await wait_until(pilot, lambda i=i: view.frames >= start + i + 1)
 
 
+async def _settled(pilot, view) -> None:
+    """Until no frame has come for a while (the app asks for none while idle)."""
+    import asyncio
+
+    while True:
+        n = view.frames
+        await asyncio.sleep(0.4)
+        await pilot.pause()
+        if view.frames == n:
+            return
+
+
 async def test_kitty_frames_replace_each_other_and_are_deleted(rock):
     app = _app(rock, "kitty")
     written: list[str] = []
@@ -85,11 +97,13 @@ async def test_sixel_frames_at_the_pane_corner_and_after_repaints(rock):
         assert pixels.shape[:2] == (region.height * 16, region.width * 8) or \
             pixels.shape[0] * pixels.shape[1] <= 640 * 360
         assert pixels.std() > 5
-        # A repaint of the pane (here: a full refresh) erases a sixel: it is written again.
-        n = len(written)
+        # A repaint of the pane (here: a full refresh) erases a sixel: it is written again,
+        # with no new frame rendered for it.
+        await _settled(pilot, view)
+        last, frames, n = written[-1], view.frames, len(written)
         view.refresh()
         await wait_until(pilot, lambda: len(written) > n)
-        assert written[-1] == last
+        assert written[-1] == last and view.frames == frames
 
 
 async def test_half_blocks_repaint_only_the_cells_that_changed(rock):
