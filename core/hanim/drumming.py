@@ -24,6 +24,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -175,10 +176,12 @@ def _insert_joint(h: Humanoid, name: str, parent: Joint, child: Joint | None,
     return j
 
 
-def _default_limits() -> dict[str, tuple[list[float], list[float], list[float]]]:
+@lru_cache(maxsize=1)
+def _default_limits() -> dict[str, tuple[tuple[float, ...], ...]]:
+    """Joint name -> (llimit, ulimit, stiffness) of the default drummer (read once)."""
     from core.hanim.drummer import load_default_drummer
 
-    return {j.name: (list(j.llimit), list(j.ulimit), list(j.stiffness))
+    return {j.name: (tuple(j.llimit), tuple(j.ulimit), tuple(j.stiffness))
             for j in load_default_drummer().joints if j.llimit or j.ulimit}
 
 
