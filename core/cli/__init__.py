@@ -24,6 +24,7 @@ COMMANDS: list[str] = [
     "export_motion",
     "import_",
     "export_midi",
+    "export_groove",
 ]
 
 

@@ -4,7 +4,8 @@
 * a Hydrogen song (``.h2song``) -> a song, on ``--kit`` or else on the song's own Hydrogen
   kit, converted and saved beside the song as ``<OUT>-kit.toml`` with its sounds;
 * a Hydrogen drumkit (its ``drumkit.xml``, its folder, or the name of an installed one,
-  e.g. ``GMRockKit``) -> a kit file with its sounds folder.
+  e.g. ``GMRockKit``) -> a kit file with its sounds folder;
+* a GrooveScribe groove (its URL, quoted, or a ``.txt`` file holding it) -> a song.
 
 ``--kit`` takes one of our kit files or a Hydrogen drumkit (converted and saved as
 ``<OUT>-kit.toml``). Every note not placed is reported with its time.
@@ -17,15 +18,21 @@ from pathlib import Path
 from core.errors import DrumtutorError
 
 MIDI_SUFFIXES = (".mid", ".midi", ".smf")
+GROOVE_SUFFIXES = (".txt", ".url", ".groove")
+
+
+def is_groove_url(text: str) -> bool:
+    return "?" in text and ("timesig=" in text.lower() or "&h=" in text.lower())
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "import", help="import a MIDI file, a Hydrogen song or a Hydrogen drumkit",
+        "import", help="import a MIDI file, a Hydrogen song or drumkit, a GrooveScribe groove",
         description="Import a drum groove as a song on a kit -- a MIDI file (General MIDI "
                     "percussion on channel 10, or a Roland TD-11 recording as in the Groove "
                     "MIDI Dataset) or a Hydrogen song (.h2song) -- or a Hydrogen drumkit "
-                    "(drumkit.xml, its folder, or an installed kit's name) as a kit. Human "
+                    "(drumkit.xml, its folder, or an installed kit's name) as a kit, or a "
+                    "GrooveScribe groove (its URL in quotes, or a .txt file holding it). Human "
                     "timing is quantised to the 1/32 grid (with triplet thirds where the meter "
                     "has them); every note the kit cannot play or the playability rules "
                     "refuse is reported with its time.")
@@ -88,6 +95,19 @@ def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "a
         kit, lines = target_kit(kit_spec, out)
         song, report = midi.read(path, kit, pitch_map)
         return song, kit, report, lines
+    if suffix in GROOVE_SUFFIXES:
+        from core.formats import groovescribe
+
+        kit, lines = target_kit(kit_spec, out)
+        try:
+            text = path.read_text(encoding="utf-8", errors="replace")[:1_000_000]
+        except OSError as exc:
+            raise DrumtutorError(f"cannot read: {exc.strerror}", path) from None
+        try:
+            song, report = groovescribe.read(text, kit, path.name)
+        except groovescribe.GrooveError as exc:
+            raise DrumtutorError(exc.message, path) from None
+        return song, kit, report, lines
     if suffix == ".h2song":
         from core.formats import h2song
 
@@ -108,8 +128,13 @@ def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "a
 
 def run(args: argparse.Namespace) -> int:
     from core.formats import h2kit
-    from core.song.files import save_song
 
+    if is_groove_url(args.file):
+        from core.formats import groovescribe
+
+        kit, lines = target_kit(args.kit, args.output)
+        song, report = groovescribe.read(args.file, kit, "groove URL")
+        return _save(song, kit, report, lines, args)
     path = Path(args.file)
     if h2kit.is_hydrogen_kit(args.file):
         if args.kit is not None:
@@ -126,8 +151,14 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if not path.is_file():
         raise DrumtutorError("file not found", path)
+    song, kit, report, lines = import_song(path, args.kit, args.output, args.map)
+    return _save(song, kit, report, lines, args)
+
+
+def _save(song, kit, report, lines, args) -> int:
+    from core.song.files import save_song
+
     try:
-        song, kit, report, lines = import_song(path, args.kit, args.output, args.map)
         warnings = save_song(song, args.output, kit)
     except OSError as exc:
         raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None

@@ -31,6 +31,7 @@ class Placing:
     seconds: float = 0.0  # where it was in the source, for the report
     what: str = ""  # how the report names it (the source's own name for the sound)
     sources: int = 1  # input notes it stands for (a flam: 2, a drag: 3)
+    hand: str | None = None  # "R" / "L" when the source sets the hand
 
 
 @dataclass
@@ -163,9 +164,16 @@ def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], te
                 p.seconds, at, p.what, "a second hit on the same row in one 1/32 step"
                 + (" (a third apart)" if old.offset != off else ""), p.sources))
             continue
-        grace = p.grace
-        verdict = check_note(kit, song, bi, p.hitpoint, step, off, p.velocity, None, grace,
+        grace, hand = p.grace, p.hand
+        verdict = check_note(kit, song, bi, p.hitpoint, step, off, p.velocity, hand, grace,
                              p.hihat)
+        if not verdict and hand:
+            free = check_note(kit, song, bi, p.hitpoint, step, off, p.velocity, None, grace,
+                              p.hihat)
+            if free:
+                report.remarks.append(f"{at}: {p.what}: sticking {hand} not kept "
+                                      f"({verdict.reason})")
+                verdict, hand = free, None
         if not verdict and grace:
             plain = check_note(kit, song, bi, p.hitpoint, step, off, p.velocity, None, None,
                                p.hihat)
@@ -179,7 +187,7 @@ def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], te
         if not verdict:
             report.issues.append(Issue(p.seconds, at, p.what, verdict.reason, p.sources))
             continue
-        block.notes[(p.hitpoint, step)] = Note(p.velocity, off, None, grace, p.hihat)
+        block.notes[(p.hitpoint, step)] = Note(p.velocity, off, hand, grace, p.hihat)
         report.placed += p.sources
         report.flams += grace == "flam"
         report.drags += grace == "drag"
