@@ -361,6 +361,44 @@ class SetNote(Command):
 
 
 @dataclass
+class EditNotes(Command):
+    """Many cells of one block in one edit (paste, cut, clear, fill, a velocity or a hand
+    for a selection): ``cells[(hid, step)]`` is the new note, or None to empty the cell.
+    The cells are emptied first, then each note is checked against the rules in step
+    order, so a refusal names the first note that cannot go where it was meant to."""
+
+    block: int
+    cells: dict[tuple[str, int], Note | None]
+    label = "edit notes"
+    what: str = "edited"
+
+    def run(self, doc):
+        block = _block(doc, self.block)
+        hids = set(doc.kit.hitpoint_ids())
+        for (hid, step) in self.cells:
+            if hid not in hids:
+                raise EditRefused(f"the kit has no hitpoint {hid}")
+            if not 0 <= step < block.length:
+                raise EditRefused(f"step {step + 1} is outside the block (1..{block.length})")
+            block.notes.pop((hid, step), None)
+        put = sorted(((s, h, n) for (h, s), n in self.cells.items() if n is not None),
+                     key=lambda x: (x[0], x[1]))
+        for step, hid, n in put:
+            v = check_note(doc.kit, doc.song, self.block, hid, step, n.offset, n.velocity,
+                           n.hand, n.grace, n.hihat)
+            if not v:
+                raise EditRefused(f"{hid} step {step + 1}: {v.reason}")
+            block.notes[(hid, step)] = copy.copy(n)
+        cleared = sum(1 for n in self.cells.values() if n is None)
+        parts = []
+        if put:
+            parts.append(f"{len(put)} note(s)")
+        if cleared:
+            parts.append(f"{cleared} cell(s) emptied")
+        return f"{self.what}: " + (", ".join(parts) or "nothing")
+
+
+@dataclass
 class DeleteNote(Command):
     block: int
     hid: str

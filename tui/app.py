@@ -125,17 +125,31 @@ class DrumtutorApp(App):
         yield Footer()
 
     @property
+    def main_screen(self):
+        """The screen of the editors (prompts and the help open above it)."""
+        return self.screen_stack[0] if self.screen_stack else self.screen
+
+    @property
+    def alive(self) -> bool:
+        """Still showing the editors (a message may arrive while the app shuts down)."""
+        return self.is_running and bool(self.screen_stack) and bool(
+            self.main_screen.query(SongGrid))
+
+    @property
     def grid(self) -> SongGrid:
-        return self.query_one(SongGrid)
+        return self.main_screen.query_one(SongGrid)
 
     @property
     def kit_editor(self) -> KitEditor:
-        return self.query_one(KitEditor)
+        return self.main_screen.query_one(KitEditor)
 
     @property
     def view(self) -> ViewPane | None:
-        found = self.query(ViewPane)
-        return found.first() if found else None
+        if not self.screen_stack:  # shutting down: the pane found while it was shown
+            return getattr(self, "_view_ref", None)
+        found = self.main_screen.query(ViewPane)
+        self._view_ref = found.first() if found else None
+        return self._view_ref
 
     def on_mount(self) -> None:
         self.kit_editor.rebuild()
@@ -209,7 +223,7 @@ class DrumtutorApp(App):
     # ---- messages and status ------------------------------------------------------------
     def status(self, message: str, error: bool = False) -> None:
         self.message = message
-        line = self.query_one("#status", Static)
+        line = self.main_screen.query_one("#status", Static)
         line.set_class(error, "error")
         line.update(Text(message.splitlines()[0] if message else "", no_wrap=True,
                          overflow="ellipsis"))
@@ -239,7 +253,7 @@ class DrumtutorApp(App):
             loop = self.transport.looping
             t.append("   ▶ " + (f"looping block {loop + 1}" if loop is not None else "playing"),
                      Style(color="#5fff5f", bold=True))
-        self.query_one("#header", Static).update(t)
+        self.main_screen.query_one("#header", Static).update(t)
 
     # ---- editing ------------------------------------------------------------------------
     def apply(self, cmd: Command) -> bool:
@@ -293,6 +307,8 @@ class DrumtutorApp(App):
             tr.set_tempo(job.song.tempo)
 
     def on_derived(self, message: Derived) -> None:
+        if not self.alive:
+            return
         if message.what == "error":
             self.status(f"could not derive the sticking: {message.value}", error=True)
             return
@@ -411,11 +427,11 @@ class DrumtutorApp(App):
         if len(self.screen_stack) > 1:
             return  # a prompt is open: answer it first
         self.mode = mode
-        self.query_one(ContentSwitcher).current = "song-editor" if mode == "song" else "kit-editor"
+        self.main_screen.query_one(ContentSwitcher).current = "song-editor" if mode == "song" else "kit-editor"
         if mode == "song":
             self.grid.focus()
         else:
-            self.query_one(KitTree).focus()
+            self.main_screen.query_one(KitTree).focus()
         view = self.view
         if view is not None and view.worker is not None:
             view.worker.show_markers(mode == "kit")
@@ -497,6 +513,8 @@ class DrumtutorApp(App):
         return None
 
     def _tick(self) -> None:
+        if not self.alive:
+            return  # shutting down: the widgets are gone
         at = self.play_position()
         if at != self._play_step:
             was_playing = self._play_step is not None

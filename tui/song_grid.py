@@ -1,5 +1,10 @@
 """The song editor's tracker grid: the current block, one row per hitpoint of the kit,
-one column per 1/32 step, with the sticking (which hand or foot plays) under it.
+one column per 1/32 step, beats separated as the meter groups them (dotted quarters in the
+compound meters, 2+2+3 in 7/8), with the sticking (which hand or foot plays) under it.
+
+Editing follows tracker habits: shift+arrows select a range across rows and steps; copy,
+cut, paste, clear and duplicate it; fill a row with every Nth step; velocity presets on
+the digits; an edit step that moves the cursor on after each note.
 
 The widget only draws and turns keys into commands; every edit goes through the app's
 ``apply`` (the Document), so undo, refusals and the derived data work the same way for
@@ -7,7 +12,8 @@ every key.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import copy
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 from rich.style import Style
@@ -20,57 +26,94 @@ from core.document import (
     CopyBlock,
     DeleteBlock,
     DeleteNote,
+    EditNotes,
+    ResizeBlock,
     SetMeter,
     SetRow,
     SetTempo,
     SetTitle,
     StrikeCell,
 )
-from core.song.model import STEPS_PER_QUARTER, VELOCITY_RANGE
+from core.song.model import (
+    GRACES,
+    HIHAT_STATES,
+    SUPPORTED_METERS,
+    TEMPO_RANGE,
+    VELOCITY_RANGE,
+    Meter,
+    Note,
+)
 from core.textview import velocity_char
 
 VELOCITY_STEP = 8
-TEMPO_STEP = 5.0
 VOLUME_STEPS = 10  # a row's volume moves in tenths: 10 %
+# Digits set the velocity as a drummer names it (each has its own character . : o O @).
+VELOCITY_PRESETS = {"1": ("ghost", 25), "2": ("soft", 50), "3": ("medium", 75),
+                    "4": ("loud", 100), "5": ("accent", 127)}
+EDIT_STEPS = (0, 1, 2, 4, 8)
+LABEL_WIDTH = 10  # "right hand"
 # Velocity as the light's intensity (SPEC §3): a colour per character of . : o O @.
 _VELOCITY_COLOURS = ("#5f6f8f", "#7f9fcf", "#9fdfff", "#ffd75f", "#ff5f3f")
 _EMPTY_BEAT = Style(color="#6c6c6c")
 _EMPTY = Style(color="#3a3a3a")
 _SEPARATOR = Style(color="#808080")
 _CURSOR = Style(reverse=True, bold=True)
+_SELECTED = Style(bgcolor="#303f6f")
 _PLAYING = Style(bgcolor="#005f00")
 _LABEL = Style(color="#bcbcbc")
 _LABEL_CURSOR = Style(color="#ffffff", bold=True)
 _STALE = Style(color="#585858", italic=True)
-_STICK = {"R": Style(color="#87d7ff", bold=True), "L": Style(color="#ffaf5f", bold=True),
+_STICK = {"R": Style(color="#87d7ff"), "L": Style(color="#ffaf5f"),
           "B": Style(color="#ff5fff", bold=True)}
+# A hand the user set is drawn bold, underlined, on a dark field: it is what they wrote.
+_SET = Style(bold=True, underline=True, bgcolor="#3a3a00")
+# The note cell's character: a grace note or a hi-hat state outranks the velocity
+# character (the colour still tells the velocity); the cursor line says everything.
+_GRACE_CHARS = {"flam": "f", "drag": "d"}
+_HIHAT_CHARS = {"open": "○", "half": "◐", "closed": "+"}
 
 
 @dataclass
 class Sticking:
-    """Per step of the current block: the hands' and the feet's letters."""
+    """Per step of the current block: the hands' and the feet's letters; which hand
+    letters the user set (the rest the planner chose); grace strokes in lower case."""
 
     revision: int
     right: dict[int, str]
     left: dict[int, str]
     feet: dict[int, str]
+    set_steps: frozenset = frozenset()  # (limb letter, step) set by the user
 
 
 def sticking_for_block(strokes: list, block: int, revision: int) -> Sticking:
     right: dict[int, str] = {}
     left: dict[int, str] = {}
     feet: dict[int, set[str]] = {}
+    set_steps: set[tuple[str, int]] = set()
     for s in strokes:
         if s.block != block or s.limb is None:
             continue
-        if s.limb == "RH":
-            right[s.step] = "R"
-        elif s.limb == "LH":
-            left[s.step] = "L"
+        grace = getattr(s, "grace", 0)
+        if s.limb in ("RH", "LH"):
+            marks = right if s.limb == "RH" else left
+            letter = s.limb[0]
+            if grace:
+                marks.setdefault(s.step, letter.lower())  # the main note's letter wins
+            else:
+                marks[s.step] = letter
+                if getattr(s, "set_hand", None):
+                    set_steps.add((letter, s.step))
         else:
             feet.setdefault(s.step, set()).add(s.limb[0])
     both = {k: ("B" if len(v) > 1 else next(iter(v))) for k, v in feet.items()}
-    return Sticking(revision, right, left, both)
+    return Sticking(revision, right, left, both, frozenset(set_steps))
+
+
+def _meter_label(meter: Meter) -> str:
+    groups = {(6, 8): "2 dotted quarters", (9, 8): "3 dotted quarters",
+              (12, 8): "4 dotted quarters", (7, 8): "2+2+3 eighths"}
+    return f"{meter}   " + groups.get((meter.numerator, meter.denominator),
+                                       f"{meter.numerator} quarter beats")
 
 
 class SongGrid(Widget, can_focus=True):
@@ -83,26 +126,47 @@ class SongGrid(Widget, can_focus=True):
         Binding("down,j", "cursor(1, 0)", "row", show=False),
         Binding("left,h", "cursor(0, -1)", "step", show=False),
         Binding("right,l", "cursor(0, 1)", "step", show=False),
+        Binding("shift+up", "select(-1, 0)", "select", show=False),
+        Binding("shift+down", "select(1, 0)", "select", show=False),
+        Binding("shift+left", "select(0, -1)", "select", show=False),
+        Binding("shift+right", "select(0, 1)", "select", show=False),
+        Binding("escape", "unselect", "unselect", show=False),
         Binding("home", "cursor_to(0)", "first step", show=False),
         Binding("end", "cursor_to(-1)", "last step", show=False),
+        Binding("w", "beat(1)", "next beat", show=False),
+        Binding("b", "beat(-1)", "prev beat", show=False),
         Binding("space", "strike", "strike"),
         Binding("delete,x", "delete_note", "delete"),
         Binding("plus,right_square_bracket,equals_sign", "velocity(1)", "vel+", key_display="+"),
         Binding("minus,left_square_bracket", "velocity(-1)", "vel-", key_display="-"),
+        *[Binding(k, f"preset('{k}')", name, show=False) for k, (name, _) in
+          VELOCITY_PRESETS.items()],
         Binding("comma", "offset(-1)", "early", key_display=","),
         Binding("full_stop", "offset(1)", "late", key_display="."),
+        Binding("e", "edit_step", "edit step", show=False),
+        Binding("ctrl+c,y", "copy", "copy", show=False),
+        Binding("ctrl+x", "cut", "cut", show=False),
+        Binding("ctrl+v", "paste", "paste", show=False),
+        Binding("D", "duplicate", "duplicate", show=False),
+        Binding("f", "fill", "fill", show=False),
+        Binding("R", "hand('R')", "right hand", show=False),
+        Binding("L", "hand('L')", "left hand", show=False),
+        Binding("g", "grace", "flam/drag", show=False),
+        Binding("o", "hihat", "hi-hat", show=False),
         Binding("pagedown,n", "block(1)", "next block", key_display="n"),
         Binding("pageup,p", "block(-1)", "prev block", key_display="p"),
         Binding("a", "add_block", "add block"),
         Binding("c", "copy_block", "copy block"),
         Binding("d", "delete_block", "del block"),
-        Binding("t", "tempo(-1)", "tempo-", show=False),
-        Binding("T", "tempo(1)", "tempo+", show=False),
+        Binding("number_sign", "block_length", "block length", show=False),
+        Binding("t", "tempo_prompt", "tempo", show=False),
+        Binding("left_curly_bracket", "tempo(-1)", "tempo-", show=False),
+        Binding("right_curly_bracket", "tempo(1)", "tempo+", show=False),
         Binding("m", "row_flag('mute')", "mute", show=False),
         Binding("s", "row_flag('solo')", "solo", show=False),
         Binding("less_than_sign", "row_volume(-1)", "row vol-", key_display="<", show=False),
         Binding("greater_than_sign", "row_volume(1)", "row vol+", key_display=">", show=False),
-        Binding("M", "toggle_meter", "meter", show=False),
+        Binding("M", "choose_meter", "meter", show=False),
         Binding("N", "edit_title", "title", show=False),
     ]
 
@@ -113,6 +177,10 @@ class SongGrid(Widget, can_focus=True):
         self.step = 0
         self.velocity = 100
         self.note_offset = 0
+        self.edit_step = 0
+        self.anchor: tuple[int, int] | None = None  # (row, step) where a selection began
+        # (rows, steps, {(drow, dstep): Note}) copied; pasted anywhere, any block
+        self.clipboard: tuple[int, int, dict] | None = None
         self._hid: str | None = None  # the cursor's row, kept when rows come and go
         self.sticking: Sticking | None = None
         self.play_at: tuple[int, int] | None = None  # (block, step) being heard
@@ -130,6 +198,10 @@ class SongGrid(Widget, can_focus=True):
         self.block = min(max(self.block, 0), len(song.blocks) - 1)
         self.row = min(max(self.row, 0), max(0, len(self.hids()) - 1))
         self.step = min(max(self.step, 0), song.blocks[self.block].length - 1)
+        if self.anchor is not None:
+            r, s = self.anchor
+            self.anchor = (min(max(r, 0), max(0, len(self.hids()) - 1)),
+                           min(max(s, 0), song.blocks[self.block].length - 1))
         if not song.meter.allows_offsets:
             self.note_offset = 0
 
@@ -158,6 +230,39 @@ class SongGrid(Widget, can_focus=True):
         if self.sticking is not None and hasattr(self, "_strokes"):
             self.sticking = sticking_for_block(self._strokes, self.block, self.sticking.revision)
 
+    # ---- the selection ------------------------------------------------------------------
+    def selection(self) -> tuple[int, int, int, int] | None:
+        """(first row, last row, first step, last step) selected, or None."""
+        if self.anchor is None:
+            return None
+        r0, s0 = self.anchor
+        return min(r0, self.row), max(r0, self.row), min(s0, self.step), max(s0, self.step)
+
+    def _targets(self) -> tuple[int, int, int, int]:
+        """The selection, or the cursor's cell."""
+        return self.selection() or (self.row, self.row, self.step, self.step)
+
+    def _cells(self, sel) -> list[tuple[str, int]]:
+        hids = self.hids()
+        r0, r1, s0, s1 = sel
+        return [(hids[r], s) for r in range(r0, r1 + 1) for s in range(s0, s1 + 1)]
+
+    def action_select(self, drow: int, dstep: int) -> None:
+        if self.anchor is None:
+            self.anchor = (self.row, self.step)
+        self.row += drow
+        self.step += dstep
+        self._moved()
+        r0, r1, s0, s1 = self.selection()
+        self.app.status(f"selected {r1 - r0 + 1} row(s) × {s1 - s0 + 1} step(s): "
+                        "y copy, ^x cut, x clear, D duplicate, f fill, 1-5 velocity")
+
+    def action_unselect(self) -> None:
+        if self.anchor is not None:
+            self.anchor = None
+            self.refresh()
+            self.app.status("selection cleared")
+
     # ---- actions ------------------------------------------------------------------------
     def _moved(self) -> None:
         self.clamp()
@@ -166,13 +271,43 @@ class SongGrid(Widget, can_focus=True):
         self.app.cursor_moved()
 
     def action_cursor(self, drow: int, dstep: int) -> None:
+        self.anchor = None
         self.row += drow
         self.step += dstep
         self._moved()
 
     def action_cursor_to(self, step: int) -> None:
+        self.anchor = None
         self.step = step if step >= 0 else self.doc.song.blocks[self.block].length - 1
         self._moved()
+
+    def action_beat(self, delta: int) -> None:
+        """To the next / previous beat's first step (as the meter groups the bar); past
+        the block's end or start, into the next / previous block."""
+        song = self.doc.song
+        self.anchor = None
+        length = song.blocks[self.block].length
+        starts = [b for b in song.meter.beats if b < length]
+        if delta > 0:
+            later = [b for b in starts if b > self.step]
+            if later:
+                self.step = later[0]
+            elif self.block + 1 < len(song.blocks):
+                self.block += 1
+                self.step = 0
+                self._rebuild_sticking()
+        else:
+            earlier = [b for b in starts if b < self.step]
+            if earlier:
+                self.step = earlier[-1]
+            elif self.block > 0:
+                self.block -= 1
+                prev = song.blocks[self.block].length
+                self.step = max(b for b in song.meter.beats if b < prev)
+                self._rebuild_sticking()
+        self._moved()
+        beat = song.meter.beat_of(self.step)
+        self.app.status(f"block {self.block + 1} beat {beat + 1}")
 
     def action_block(self, delta: int) -> None:
         n = len(self.doc.song.blocks)
@@ -180,6 +315,7 @@ class SongGrid(Widget, can_focus=True):
         if new == self.block:
             self.app.status(f"block {self.block + 1} is the {'last' if delta > 0 else 'first'}")
             return
+        self.anchor = None
         self.block = new
         self._rebuild_sticking()
         self._moved()
@@ -187,10 +323,20 @@ class SongGrid(Widget, can_focus=True):
 
     def action_strike(self) -> None:
         hid = self.cursor_hid()
-        if hid is not None:
-            self.app.apply(StrikeCell(self.block, hid, self.step, self.velocity, self.note_offset))
+        if hid is None:
+            return
+        if self.app.apply(StrikeCell(self.block, hid, self.step, self.velocity,
+                                     self.note_offset)) and self.edit_step:
+            self.step = min(self.step + self.edit_step,
+                            self.doc.song.blocks[self.block].length - 1)
+            self._moved()
 
     def action_delete_note(self) -> None:
+        sel = self.selection()
+        if sel is not None:
+            self.app.apply(EditNotes(self.block, dict.fromkeys(self._cells(sel)),
+                                     what="cleared"))
+            return
         hid = self.cursor_hid()
         if hid is not None:
             self.app.apply(DeleteNote(self.block, hid, self.step))
@@ -201,30 +347,251 @@ class SongGrid(Widget, can_focus=True):
         self.refresh()
         self.app.status(f"velocity {self.velocity}")
 
+    def action_preset(self, key: str) -> None:
+        """The velocity for new notes; on a selection, its notes get it too."""
+        name, v = VELOCITY_PRESETS[key]
+        self.velocity = v
+        self.refresh()
+        sel = self.selection()
+        if sel is not None:
+            self._change_notes(sel, lambda n: replace(n, velocity=v), f"{name} ({v})")
+        else:
+            self.app.status(f"velocity {v} ({name} {velocity_char(v)})")
+
     def action_offset(self, delta: int) -> None:
         if not self.doc.song.meter.allows_offsets:
-            self.app.status(f"{self.doc.song.meter} has no triplet offsets", error=True)
+            self.app.status(f"{self.doc.song.meter} has no triplet offsets "
+                            "(only 2/4, 4/4, 5/4, 7/4)", error=True)
             return
         self.note_offset = min(max(self.note_offset + delta, -1), 1)
         self.refresh()
         self.app.status(f"offset {_offset_text(self.note_offset)} of a step")
 
+    def action_edit_step(self) -> None:
+        i = EDIT_STEPS.index(self.edit_step) if self.edit_step in EDIT_STEPS else 0
+        self.edit_step = EDIT_STEPS[(i + 1) % len(EDIT_STEPS)]
+        self.refresh()
+        self.app.status(f"edit step {self.edit_step}: Space then moves the cursor "
+                        f"{self.edit_step} step(s) on" if self.edit_step else
+                        "edit step 0: the cursor stays after Space")
+
+    # ---- the clipboard ------------------------------------------------------------------
+    def _copy(self, sel) -> None:
+        block = self.doc.song.blocks[self.block]
+        hids = self.hids()
+        r0, r1, s0, s1 = sel
+        notes = {(r - r0, s - s0): copy.copy(n) for r in range(r0, r1 + 1)
+                 for s in range(s0, s1 + 1) if (n := block.note(hids[r], s)) is not None}
+        self.clipboard = (r1 - r0 + 1, s1 - s0 + 1, notes)
+
+    def action_copy(self) -> None:
+        sel = self._targets()
+        self._copy(sel)
+        rows, steps, notes = self.clipboard
+        self.app.status(f"copied {len(notes)} note(s) ({rows} row(s) × {steps} step(s)): "
+                        "^v pastes at the cursor")
+
+    def action_cut(self) -> None:
+        sel = self._targets()
+        self._copy(sel)
+        self.app.apply(EditNotes(self.block, dict.fromkeys(self._cells(sel)), what="cut"))
+
+    def _paste_cells(self, row: int, step: int) -> tuple[dict, int]:
+        """The clipboard laid at (row, step): the cells it covers (empties included) and
+        how many of its notes fall outside the block or below the last row."""
+        rows, steps, notes = self.clipboard
+        hids = self.hids()
+        length = self.doc.song.blocks[self.block].length
+        cells: dict = {}
+        lost = 0
+        for dr in range(rows):
+            for ds in range(steps):
+                r, s = row + dr, step + ds
+                n = notes.get((dr, ds))
+                if r >= len(hids) or s >= length:
+                    lost += n is not None
+                    continue
+                cells[(hids[r], s)] = copy.copy(n) if n is not None else None
+        return cells, lost
+
+    def action_paste(self) -> None:
+        if self.clipboard is None:
+            self.app.status("nothing copied yet: select with shift+arrows, then y", error=True)
+            return
+        cells, lost = self._paste_cells(self.row, self.step)
+        if self.app.apply(EditNotes(self.block, cells, what="pasted")) and lost:
+            self.app.status(f"{self.app.message}; {lost} note(s) fell outside the block")
+
+    def action_duplicate(self) -> None:
+        """The selection again right after itself (the block again, without one)."""
+        sel = self.selection()
+        if sel is None:
+            self.action_copy_block()
+            return
+        r0, r1, s0, s1 = sel
+        saved = self.clipboard
+        self._copy(sel)
+        cells, lost = self._paste_cells(r0, s1 + 1)
+        self.clipboard = saved
+        if not cells:
+            self.app.status("no room after the selection in this block", error=True)
+            return
+        if self.app.apply(EditNotes(self.block, cells, what="duplicated")):
+            width = s1 - s0 + 1
+            self.anchor = (r0, min(s0 + width, s1 + width))
+            self.row, self.step = r1, s1 + width
+            self._moved()
+            if lost:
+                self.app.status(f"{self.app.message}; {lost} note(s) fell outside the block")
+
+    def action_fill(self) -> None:
+        """Every Nth step of the row (from the cursor), or of the selection's rows and
+        steps, gets a note at the current velocity (other notes stay)."""
+        from tui.prompts import TextScreen
+
+        sel = self.selection()
+        r0, r1, s0, s1 = sel or (self.row, self.row, self.step,
+                                 self.doc.song.blocks[self.block].length - 1)
+        hids = self.hids()
+        if not hids:
+            return
+
+        def check(text: str) -> str | None:
+            try:
+                n = int(text.strip())
+            except ValueError:
+                return f"{text.strip()!r}: a whole number of steps, e.g. 4 for eighths"
+            return None if 1 <= n <= 32 else "every 1..32 steps"
+
+        def entered(text: str | None) -> None:
+            if text is None:
+                return
+            n = int(text.strip())
+            cells = {(hids[r], s): Note(self.velocity, self.note_offset)
+                     for r in range(r0, r1 + 1) for s in range(s0, s1 + 1, n)}
+            self.app.apply(EditNotes(self.block, cells, what=f"filled every {n} steps"))
+
+        rows = hids[r0] if r0 == r1 else f"{r1 - r0 + 1} rows"
+        self.app.push_screen(TextScreen(
+            f"fill {rows}, steps {s0 + 1}..{s1 + 1}, velocity {self.velocity}: every N "
+            "steps (4 = eighths, 8 = quarters)", "4", "4", check=check), entered)
+
+    # ---- what a note says: hand, grace, hi-hat -------------------------------------------
+    def _change_notes(self, sel, change, what: str) -> None:
+        block = self.doc.song.blocks[self.block]
+        cells = {c: change(n) for c in self._cells(sel) if (n := block.note(*c)) is not None}
+        if not cells:
+            self.app.status("no note here: write one first (Space)", error=True)
+            return
+        self.app.apply(EditNotes(self.block, cells, what=what))
+
+    def _first_note(self, sel) -> Note | None:
+        block = self.doc.song.blocks[self.block]
+        return next((n for c in self._cells(sel) if (n := block.note(*c)) is not None), None)
+
+    def action_hand(self, hand: str) -> None:
+        """Sets the note's hand (R or L, kept by the planner); again: automatic."""
+        sel = self._targets()
+        first = self._first_note(sel)
+        new = None if first is not None and first.hand == hand else hand
+        word = {"R": "right hand (set)", "L": "left hand (set)", None: "hand automatic"}[new]
+        self._change_notes(sel, lambda n: replace(n, hand=new), word)
+
+    def action_grace(self) -> None:
+        """None -> flam -> drag -> none."""
+        sel = self._targets()
+        first = self._first_note(sel)
+        order = (None, *GRACES)
+        new = order[(order.index(first.grace) + 1) % len(order)] if first else None
+        self._change_notes(sel, lambda n: replace(n, grace=new), new or "no grace note")
+
+    def action_hihat(self) -> None:
+        """On a hi-hat stick row: as written -> open -> half -> closed -> as written."""
+        sel = self._targets()
+        first = self._first_note(sel)
+        order = (None, *HIHAT_STATES)
+        new = order[(order.index(first.hihat) + 1) % len(order)] if first else None
+        self._change_notes(sel, lambda n: replace(n, hihat=new),
+                           f"hi-hat {new}" if new else "hi-hat as the hitpoint plays")
+
+    # ---- blocks -------------------------------------------------------------------------
     def action_add_block(self) -> None:
         if self.app.apply(AddBlock(self.block + 1)):
             self.block += 1
+            self.anchor = None
+            self._rebuild_sticking()
             self._moved()
 
     def action_copy_block(self) -> None:
         if self.app.apply(CopyBlock(self.block)):
             self.block += 1
+            self.anchor = None
+            self._rebuild_sticking()
             self._moved()
 
     def action_delete_block(self) -> None:
         if self.app.apply(DeleteBlock(self.block)):
+            self.anchor = None
+            self._rebuild_sticking()
             self._moved()
 
+    def action_block_length(self) -> None:
+        """The block's length: steps (1..a bar) or beats ("3b")."""
+        from tui.prompts import TextScreen
+
+        meter = self.doc.song.meter
+        bar = meter.bar_steps
+
+        def steps_of(text: str) -> int | None:
+            t = text.strip().lower()
+            try:
+                if t.endswith("b"):
+                    n = int(t[:-1])
+                    beats = [*meter.beats, bar]
+                    return beats[n] if 1 <= n < len(beats) else None
+                return int(t)
+            except ValueError:
+                return None
+
+        def check(text: str) -> str | None:
+            n = steps_of(text)
+            if n is None:
+                return (f"{text.strip()!r}: steps (1..{bar}) or beats (1b..{len(meter.beats)}b)")
+            return None if 1 <= n <= bar else f"a block is 1..{bar} steps (a bar of {meter})"
+
+        def entered(text: str | None) -> None:
+            if text is not None:
+                n = steps_of(text)
+                if n != self.doc.song.blocks[self.block].length:
+                    self.app.apply(ResizeBlock(self.block, n))
+
+        length = self.doc.song.blocks[self.block].length
+        self.app.push_screen(TextScreen(
+            f"block {self.block + 1} length: 1/32 steps (a bar of {meter} is {bar}) or "
+            f"beats, e.g. 2b", str(bar), str(length), check=check), entered)
+
+    # ---- song settings ------------------------------------------------------------------
     def action_tempo(self, sign: int) -> None:
-        self.app.apply(SetTempo(self.doc.song.tempo + sign * TEMPO_STEP))
+        self.app.apply(SetTempo(self.doc.song.tempo + sign))
+
+    def action_tempo_prompt(self) -> None:
+        from tui.prompts import TextScreen
+
+        lo, hi = TEMPO_RANGE
+
+        def check(text: str) -> str | None:
+            try:
+                bpm = float(text.strip())
+            except ValueError:
+                return f"{text.strip()!r} is not a number of beats per minute"
+            return None if lo <= bpm <= hi else f"the tempo is {lo:g}..{hi:g} BPM"
+
+        def entered(text: str | None) -> None:
+            if text is not None and float(text) != self.doc.song.tempo:
+                self.app.apply(SetTempo(float(text)))
+
+        self.app.push_screen(TextScreen("the song's tempo (BPM), e.g. 72", "72",
+                                        f"{self.doc.song.tempo:g}", check=check), entered)
 
     def action_row_flag(self, flag: str) -> None:
         hid = self.cursor_hid()
@@ -245,11 +612,26 @@ class SongGrid(Widget, can_focus=True):
             return
         self.app.apply(SetRow(hid, volume=new / VOLUME_STEPS))
 
+    def action_choose_meter(self) -> None:
+        """One of the supported meters (a refusal, such as triplet offsets in 6/8, says
+        why and changes nothing)."""
+        from tui.prompts import ChoiceScreen
+
+        now = self.doc.song.meter
+        options = [(f"{n}/{d}", ("● " if (n, d) == (now.numerator, now.denominator)
+                                 else "  ") + _meter_label(Meter(n, d)))
+                   for n, d in SUPPORTED_METERS]
+
+        def chosen(oid: str | None) -> None:
+            if oid is None or oid == str(self.doc.song.meter):
+                return
+            m = Meter.parse(oid)
+            self.app.apply(SetMeter(m.numerator, m.denominator))
+
+        self.app.push_screen(ChoiceScreen(f"the meter (now {now}):", options), chosen)
+
     def action_toggle_meter(self) -> None:
-        """4/4 <-> 3/4 (a refusal, such as triplet offsets in 3/4, says why)."""
-        meter = self.doc.song.meter
-        to = (3, 4) if (meter.numerator, meter.denominator) == (4, 4) else (4, 4)
-        self.app.apply(SetMeter(*to))
+        self.action_choose_meter()
 
     def action_edit_title(self) -> None:
         from tui.prompts import TextScreen
@@ -269,24 +651,29 @@ class SongGrid(Widget, can_focus=True):
             entered)
 
     # ---- the mouse, as in the thesis: click strikes, right click deletes ---------------
+    def _label_width(self) -> int:
+        return max([len(h) for h in self.hids()] + [LABEL_WIDTH])
+
+    def _columns(self, length: int) -> list[int]:
+        """The column (after the labels) of each step: a separator before each beat."""
+        beats = set(self.doc.song.meter.beats)
+        out, col = [], 0
+        for s in range(length):
+            if s and s in beats:
+                col += 1
+            out.append(col)
+            col += 1
+        return out
+
     def cell_at(self, x: int, y: int) -> tuple[int, int] | None:
         """(row, step) under content offset (x, y), or None off the note cells."""
         hids = self.hids()
         row = y - 2  # under the block line and the beat numbers
         if not 0 <= row < len(hids):
             return None
-        song = self.doc.song
-        per_beat = STEPS_PER_QUARTER * 4 // song.meter.denominator
-        col = x - (max([len(h) for h in hids] + [8]) + 3)
-        for s in range(song.blocks[self.block].length):
-            if s and s % per_beat == 0:
-                if col == 0:
-                    return None  # a beat separator
-                col -= 1
-            if col == 0:
-                return row, s
-            col -= 1
-        return None
+        col = x - (self._label_width() + 3)
+        cols = self._columns(self.doc.song.blocks[self.block].length)
+        return (row, cols.index(col)) if col in cols else None
 
     def on_click(self, event) -> None:
         at = event.get_content_offset(self)
@@ -294,6 +681,7 @@ class SongGrid(Widget, can_focus=True):
         if cell is None:
             return
         self.focus()
+        self.anchor = None
         self.row, self.step = cell
         self._moved()
         if event.button == 3:
@@ -309,30 +697,40 @@ class SongGrid(Widget, can_focus=True):
         self.clamp()
         doc = self.doc
         song = doc.song
+        meter = song.meter
         block = song.blocks[self.block]
         hids = self.hids()
-        per_beat = STEPS_PER_QUARTER * 4 // song.meter.denominator
-        width = max([len(h) for h in hids] + [8])
+        beats = set(meter.beats)
+        width = self._label_width()
         cursor_hid = self.cursor_hid()
         playing = self.play_at[1] if self.play_at and self.play_at[0] == self.block else None
+        sel = self.selection()
         out = Text(no_wrap=True, overflow="crop")
 
         out.append(f"block {self.block + 1}/{len(song.blocks)}", Style(bold=True))
-        out.append(f"  {block.length} × 1/32   velocity {self.velocity} "
-                   f"{velocity_char(self.velocity)}   offset {_offset_text(self.note_offset)}\n")
+        out.append(f"  {block.length}/{meter.bar_steps} steps  {meter}  vel {self.velocity} "
+                   f"{velocity_char(self.velocity)}")
+        if meter.allows_offsets:
+            out.append(f"  offset {_offset_text(self.note_offset)}")
+        if self.edit_step:
+            out.append(f"  step +{self.edit_step}")
+        out.append("\n")
 
-        def cells(draw) -> None:
+        def cells(draw, r: int | None = None) -> None:
             for s in range(block.length):
-                if s and s % per_beat == 0:
+                if s and s in beats:
                     out.append("│", _SEPARATOR)
                 text, style = draw(s)
+                if r is not None and sel and sel[0] <= r <= sel[1] and sel[2] <= s <= sel[3]:
+                    style = style + _SELECTED
                 if s == playing:
                     style = style + _PLAYING
                 out.append(text, style)
             out.append("\n")
 
         out.append(" " * (width + 3))
-        cells(lambda s: (str(s // per_beat + 1) if s % per_beat == 0 else " ", _LABEL))
+        numbers = {b: str(i + 1) for i, b in enumerate(meter.beats)}
+        cells(lambda s: (numbers.get(s, " "), _LABEL))
         for r, hid in enumerate(hids):
             row = song.row(hid)
             out.append(f"{hid:<{width}} ", _LABEL_CURSOR if hid == cursor_hid else _LABEL)
@@ -343,37 +741,64 @@ class SongGrid(Widget, can_focus=True):
             def note_cell(s, hid=hid, r=r):
                 n = block.note(hid, s)
                 if n is None:
-                    text, style = ("-", _EMPTY_BEAT) if s % 4 == 0 else ("·", _EMPTY)
+                    text, style = ("-", _EMPTY_BEAT) if s in beats or s % 4 == 0 else (
+                        "·", _EMPTY)
                 else:
                     level = min(4, (n.velocity - 1) * 5 // 128)
-                    text = velocity_char(n.velocity) if not n.offset else (
-                        "<" if n.offset < 0 else ">")
-                    style = Style(color=_VELOCITY_COLOURS[level], bold=level >= 3)
+                    text = _note_char(n)
+                    style = Style(color=_VELOCITY_COLOURS[level], bold=level >= 3,
+                                  underline=n.hand is not None)
                 if r == self.row and s == self.step:
                     style = style + _CURSOR
                 return text, style
 
-            cells(note_cell)
+            cells(note_cell, r)
         stale = self.sticking is None or self.sticking.revision != doc.revision
         for name, attr in (("right hand", "right"), ("left hand", "left"), ("feet", "feet")):
             label = f"{name}{'…' if stale else ''}"
             out.append(f"{label:<{width}}   ", _STALE if stale else _LABEL)
             marks = getattr(self.sticking, attr) if self.sticking else {}
-            cells(lambda s, marks=marks: (marks.get(s, " "),
-                                          _STALE if stale else _STICK.get(marks.get(s, ""), _LABEL)))
-        out.append(self._cursor_line(block, cursor_hid, per_beat), _LABEL)
+            set_steps = self.sticking.set_steps if self.sticking else frozenset()
+
+            def stick_cell(s, marks=marks, set_steps=set_steps):
+                m = marks.get(s, " ")
+                if stale:
+                    return m, _STALE
+                style = _STICK.get(m.upper(), _LABEL)
+                if (m, s) in set_steps:
+                    style = style + _SET
+                return m, style
+
+            cells(stick_cell)
+        out.append(self._cursor_line(block, cursor_hid), _LABEL)
         return out
 
-    def _cursor_line(self, block, hid: str | None, per_beat: int) -> str:
+    def _cursor_line(self, block, hid: str | None) -> str:
         if hid is None:
             return "the kit has no hitpoints: add a drum in the kit editor (F2)"
-        beat, sub = divmod(self.step, per_beat)
+        meter = self.doc.song.meter
+        beat = meter.beat_of(self.step)
+        sub = self.step - meter.beats[beat]
         where = f"{hid}  step {self.step + 1} (beat {beat + 1} + {sub}/32)"
         volume = f"   row volume {round(self.doc.song.row(hid).volume * 100)} %"
         n = block.note(hid, self.step)
         if n is None:
             return f"{where}: empty{volume}"
-        return f"{where}: velocity {n.velocity}, offset {_offset_text(n.offset)}{volume}"
+        extra = "".join(f", {w}" for w in (
+            {"R": "right hand (set)", "L": "left hand (set)"}.get(n.hand or ""),
+            n.grace, f"hi-hat {n.hihat}" if n.hihat else None) if w)
+        offset = f", offset {_offset_text(n.offset)}" if n.offset else ""
+        return f"{where}: velocity {n.velocity}{offset}{extra}{volume}"
+
+
+def _note_char(n: Note) -> str:
+    if n.grace:
+        return _GRACE_CHARS[n.grace]
+    if n.hihat:
+        return _HIHAT_CHARS[n.hihat]
+    if n.offset:
+        return "<" if n.offset < 0 else ">"
+    return velocity_char(n.velocity)
 
 
 def _offset_text(offset: int) -> str:

@@ -74,3 +74,16 @@ async def answer(pilot, text: str) -> None:
     await pilot.pause()
     await pilot.press(*text, "enter")
     await pilot.pause()
+
+
+async def choose(pilot, option_id: str) -> None:
+    """The open choice: move to the option with that id (arrow keys), then Enter."""
+    from textual.widgets import OptionList
+
+    await pilot.pause()
+    options = pilot.app.screen.query_one(OptionList)
+    want = options.get_option_index(option_id)
+    while options.highlighted != want:
+        await pilot.press("down" if (options.highlighted or 0) < want else "up")
+    await pilot.press("enter")
+    await pilot.pause()

@@ -97,14 +97,24 @@ async def test_tempo_mute_solo_keys(rock):
     app = make_app(*rock)
     async with app.run_test(size=SIZE) as pilot:
         t0 = app.doc.song.tempo
-        await pilot.press("T", "T", "t")
-        assert app.doc.song.tempo == t0 + 5
+        await pilot.press("right_curly_bracket", "right_curly_bracket", "left_curly_bracket")
+        assert app.doc.song.tempo == t0 + 1
+        # Typed exactly: t, then the number (a wrong one is said in the prompt, kept).
+        await pilot.press("t")
+        await pilot.pause()
+        await pilot.press(*"7x", "enter")
+        assert "not a number" in app.screen.problem and app.screen.input.value == "7x"
+        await pilot.press("backspace", "2", "enter")
+        await pilot.pause()
+        assert app.doc.song.tempo == 72
+        await pilot.press("u")
+        assert app.doc.song.tempo == t0 + 1
         await pilot.press("m")
         assert app.doc.song.row("kick/pedal").mute
         await pilot.press("down", "s")
         assert app.doc.song.row("tom1/head").solo
         header = str(app.query_one("#header").render())
-        assert f"{t0 + 5:g} BPM" in header
+        assert f"{t0 + 1:g} BPM" in header
 
 
 async def test_offsets_refused_in_three_four(tmp_path):
@@ -126,7 +136,7 @@ async def test_ctrl_s_saves_a_song_that_loads_back_equal(rock, song_file):
     app = make_app(kit, song, song_path=song_file)
     async with app.run_test(size=SIZE) as pilot:
         await _go(pilot, app, "floortom1/head", 30)
-        await pilot.press("space", "a", "T")
+        await pilot.press("space", "a", "right_curly_bracket")
         await pilot.press("ctrl+s")
         assert "saved" in app.message and not app.doc.dirty
         loaded, _ = load_song(song_file)

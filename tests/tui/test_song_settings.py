@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.tui.conftest import ROOT, SIZE, make_app
+from tests.tui.conftest import ROOT, SIZE, choose, make_app
 
 
 async def test_meter_toggles_and_a_refusal_says_why():
@@ -14,10 +14,12 @@ async def test_meter_toggles_and_a_refusal_says_why():
     async with app.run_test(size=SIZE) as pilot:
         assert str(app.doc.song.meter) == "3/4"
         await pilot.press("M")
+        await choose(pilot, "4/4")
         assert str(app.doc.song.meter) == "4/4", app.message
         assert all(b.length == 32 for b in app.doc.song.blocks)
         assert "4/4" in str(app.query_one("#header").render())
         await pilot.press("M")
+        await choose(pilot, "3/4")
         assert str(app.doc.song.meter) == "3/4"
         assert all(b.length == 24 for b in app.doc.song.blocks)
         await pilot.press("u")
@@ -30,6 +32,7 @@ async def test_meter_toggles_and_a_refusal_says_why():
         before = app.doc.snapshot()[1]
         rev = app.doc.revision
         await pilot.press("M")
+        await choose(pilot, "3/4")
         assert app.doc.revision == rev and app.doc.song == before
         assert "no triplet offsets" in app.message
         assert app.query_one("#status").has_class("error")
