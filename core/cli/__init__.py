@@ -21,6 +21,9 @@ COMMANDS: list[str] = [
     "render_audio",
     "snapshot",
     "render_video",
+    "export_motion",
+    "import_",
+    "export_midi",
 ]
 
 
@@ -48,7 +51,7 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drumtutor",
-        usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE]\n       drumtutor SUBCOMMAND ...",
+        usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE] [--drummer FILE.wrl]\n       drumtutor SUBCOMMAND ...",
         description="Learn drum-kit playing: build your kit, type a rhythm, watch a drummer "
         "play it. Without a subcommand, opens the app on SONG or KIT (default: the default "
         "kit and a demo song); a SONG.toml that does not exist yet starts a new song there.",
@@ -79,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     # argparse cannot mix an optional positional PATH with subcommands: a first word that
     # is not a subcommand is the file to open.
     words = _positional_words(argv)
-    subcommands = {c.replace("_", "-") for c in COMMANDS}
+    subcommands = {c.replace("_", "-").strip("-") for c in COMMANDS}  # import_ -> import
     if words and words[0] not in subcommands:
         app_parser = argparse.ArgumentParser(prog="drumtutor")
         app_parser.add_argument("path", metavar="SONG|KIT")
