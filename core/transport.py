@@ -56,7 +56,7 @@ class Transport:
         self._feed: Feed | None = None
         self._history: deque[Feed] = deque(maxlen=16)
         self._stopped_at = 0.0  # song seconds, while stopped
-        self._loop: int | None = None
+        self._loop: tuple[int, int] | None = None  # the looped blocks (first, last)
         self.notify = notify
         if output is True:
             self.output: AudioOutput | None = AudioOutput(self.render, self.rate, notify=notify)
@@ -75,7 +75,15 @@ class Transport:
         return self._playing
 
     @property
-    def looping(self) -> int | None:
+    def looping(self) -> int | tuple[int, int] | None:
+        """The looped block, or (first, last) blocks of a longer loop; None: not looping."""
+        if self._loop is None:
+            return None
+        return self._loop[0] if self._loop[0] == self._loop[1] else self._loop
+
+    @property
+    def loop_span(self) -> tuple[int, int] | None:
+        """The looped blocks as (first, last), also for one block."""
         return self._loop
 
     @property
@@ -133,8 +141,8 @@ class Transport:
             if st.state[v] != FREE:
                 _start_fade(st.state, st.fade_left, st.fade_scale, v, n)
 
-    def _block_span_s(self, block: int) -> tuple[float, float]:
-        a, b = self.score.block_ticks(block)
+    def _block_span_s(self, loop: tuple[int, int]) -> tuple[float, float]:
+        a, b = self._prog.span(loop)
         return self._prog.seconds(a), self._prog.seconds(b)
 
     def _begin(self, t: float) -> None:
@@ -194,22 +202,32 @@ class Transport:
         """Loop block ``block`` (0-based), or play the whole song again with None. While
         playing, the place inside the block is kept when it is there, else the loop starts
         at the block's top."""
-        if block is not None:
-            self.score.block_ticks(block)  # IndexError for a block that does not exist
+        self.loop_range(None if block is None else (block, block))
+
+    def loop_range(self, blocks: tuple[int, int] | None) -> None:
+        """Loop blocks ``first..last`` (0-based, both included; all of them loops the whole
+        song), or stop looping with None. The place is kept when it lies inside."""
+        if blocks is not None:
+            first, last = blocks
+            if first > last:
+                raise IndexError(blocks)
+            self.score.block_ticks(first)  # IndexError for a block that does not exist
+            self.score.block_ticks(last)
+            blocks = (int(first), int(last))
         with self._lock:
-            if block == self._loop:
+            if blocks == self._loop:
                 return
             if not self._playing:
-                self._loop = block
-                if block is not None:
-                    b0, b1 = self._block_span_s(block)
+                self._loop = blocks
+                if blocks is not None:
+                    b0, b1 = self._block_span_s(blocks)
                     if not b0 <= self._stopped_at < b1:
                         self._stopped_at = b0
                 return
             t = self._song_seconds(float(self._pos))
-            self._loop = block
-            if block is not None:
-                b0, b1 = self._block_span_s(block)
+            self._loop = blocks
+            if blocks is not None:
+                b0, b1 = self._block_span_s(blocks)
                 if not b0 <= t < b1:
                     self._fade_all()
                     t = b0
@@ -248,8 +266,8 @@ class Transport:
             t = self._song_seconds(float(self._pos)) if self._playing else self._stopped_at
             self.bank, self.score, self._prog = bank, score, prog
             self._mixer = Mixer(bank)
-            if self._loop is not None and self._loop >= len(score.block_steps):
-                self._loop = None  # the looped block is gone
+            if self._loop is not None and self._loop[1] >= len(score.block_steps):
+                self._loop = None  # the looped blocks are gone
             t = min(max(t, 0.0), prog.length_s)
             if self._playing:
                 self._switch(t)

@@ -31,6 +31,7 @@ from tui.files import Files, QuitScreen, is_template
 from tui.keys import SONG_KEYS
 from tui.kit_editor import KitEditor, KitTree
 from tui.partial_update import install as _install_partial_update
+from tui.practice import Practice
 from tui.song_grid import SongGrid
 from tui.view_pane import ViewPane
 
@@ -77,6 +78,10 @@ class DrumtutorApp(App):
         Binding("ctrl+o", "open", "open", show=False, priority=True),
         Binding("f5", "play", "play/stop", priority=True),
         Binding("f6", "loop", "loop block", priority=True),
+        Binding("f9", "loop_range", "loop blocks", priority=True),
+        Binding("f3", "metronome", "click", priority=True),
+        Binding("f4", "count_in", "count-in", priority=True),
+        Binding("question_mark", "help", "keys"),
         Binding("ctrl+q", "quit_app", "quit", priority=True),
         Binding("v", "camera", "camera", show=False),
         Binding("ctrl+left", f"orbit({-ORBIT_STEP}, 0)", "orbit", show=False),
@@ -95,6 +100,7 @@ class DrumtutorApp(App):
         self.transport = transport
         self.graphics = graphics
         self.files = Files(self)
+        self.practice = Practice(self)
         self.mode = "song"
         self.message = ""
         self.strokes: list = []
@@ -233,29 +239,43 @@ class DrumtutorApp(App):
             self.bell()
 
     def refresh_header(self) -> None:
+        """One line, most important first; a long title is elided so the rest stays."""
         song, kit = self.doc.song, self.doc.kit
-        t = Text(no_wrap=True, overflow="ellipsis")
-        t.append("drumtutor  ", Style(bold=True))
-        t.append(f"♪ {song.title}", Style(bold=True, color="#ffd75f"))
-        t.append(f"   {song.tempo:g} BPM   {song.meter}   kit: {kit.name}")
         if self.doc.song_path is not None:
             name = Path(self.doc.song_path).name
             if is_template(self.doc.song_path):
                 name += " (template)"
             elif not Path(self.doc.song_path).exists():
                 name += " (new)"
-            t.append(f"   {name}", Style(color="#8a8a8a"))
         else:
-            t.append("   (not saved yet)", Style(color="#8a8a8a"))
-        t.append(f"   [{'song editor' if self.mode == 'song' else 'kit editor'}]",
-                 Style(color="#87d7ff"))
-        if self.doc.dirty:
-            t.append("   ● modified", Style(color="#ff8787"))
-        if self.transport is not None and self.transport.playing:
-            loop = self.transport.looping
-            t.append("   ▶ " + (f"looping block {loop + 1}" if loop is not None else "playing"),
-                     Style(color="#5fff5f", bold=True))
+            name = "(not saved yet)"
+        parts = [
+            ("● modified" if self.doc.dirty else "", Style(color="#ff8787", bold=True)),
+            (f"{song.tempo:g} BPM {song.meter}", Style()),
+            (self.practice.header_text(), Style(color="#5fff5f", bold=True)),
+            ("song editor" if self.mode == "song" else "kit editor", Style(color="#87d7ff")),
+            (f"kit: {kit.name}", Style()),
+            (name, Style(color="#8a8a8a")),
+        ]
+        parts = [(p, st) for p, st in parts if p]
+        width = max(20, (self.size.width or 120) - 2)
+        rest = sum(len(p) + 3 for p, _ in parts)
+        room = width - rest - 2
+        while room < 12 and len(parts) > 2:  # the least important parts go first
+            parts.pop()
+            rest = sum(len(p) + 3 for p, _ in parts)
+            room = width - rest - 2
+        title = song.title if len(song.title) <= max(room, 8) else (
+            song.title[: max(room, 8) - 1] + "…")
+        t = Text(no_wrap=True, overflow="ellipsis")
+        t.append(f"♪ {title}", Style(bold=True, color="#ffd75f"))
+        for p, st in parts:
+            t.append(" │ ", Style(color="#585858"))
+            t.append(p, st)
         self.main_screen.query_one("#header", Static).update(t)
+
+    def on_resize(self, event) -> None:
+        self.refresh_header()
 
     # ---- editing ------------------------------------------------------------------------
     def apply(self, cmd: Command) -> bool:
@@ -305,8 +325,9 @@ class DrumtutorApp(App):
         if tr is None:
             return
         tr.set_song(job.kit, job.song)
-        if tr.tempo != job.song.tempo:
-            tr.set_tempo(job.song.tempo)
+        tempo = self.practice.tempo_for(job.song.tempo)
+        if tr.tempo != tempo:
+            tr.set_tempo(tempo)
 
     def on_derived(self, message: Derived) -> None:
         if not self.alive:
@@ -461,43 +482,32 @@ class DrumtutorApp(App):
 
     # ---- transport ----------------------------------------------------------------------
     def action_play(self) -> None:
-        tr = self.transport
-        if tr is None:
-            self.status("no sound output: playing is off", error=True)
-            return
-        try:
-            if tr.playing:
-                tr.stop()
-                self.status("stopped")
-            else:
-                if tr.looping is None:
-                    tr.play(self.grid.cursor_seconds())
-                else:
-                    tr.play()
-                self.status("playing")
-        except DrumtutorError as exc:
-            self.status(str(exc), error=True)
-        self.refresh_header()
-        self._tick()
+        self.practice.play_stop()
 
     def action_loop(self) -> None:
-        tr = self.transport
-        if tr is None:
-            self.status("no sound output: playing is off", error=True)
-            return
-        block = self.grid.block
-        try:
-            if tr.looping == block and tr.playing:
-                tr.loop_block(None)
-                self.status("playing the whole song")
-            else:
-                tr.loop_block(block)
-                if not tr.playing:
-                    tr.play()
-                self.status(f"looping block {block + 1}")
-        except (DrumtutorError, IndexError) as exc:
-            self.status(str(exc), error=True)
-        self.refresh_header()
+        self.practice.loop_block()
+
+    def action_loop_range(self) -> None:
+        self.practice.loop_prompt()
+
+    def action_metronome(self) -> None:
+        self.practice.toggle_metronome()
+
+    def action_count_in(self) -> None:
+        self.practice.toggle_count_in()
+
+    def action_speed(self) -> None:
+        self.practice.cycle_speed()
+
+    def action_trainer(self) -> None:
+        self.practice.trainer_prompt()
+
+    def cursor_practice_seconds(self) -> float:
+        """The cursor's place in the transport's time (at the practice tempo)."""
+        song = self.doc.song
+        grid = self.grid
+        tempo = self.transport.tempo if self.transport is not None else song.tempo
+        return (song.block_start_step(grid.block) + grid.step) * song.step_seconds(tempo)
 
     def play_position(self) -> tuple[int, int] | None:
         """(block, step) heard now, or None when stopped."""
@@ -526,12 +536,15 @@ class DrumtutorApp(App):
                 self.refresh_header()
         if at is not None:
             self._request_frame()
+        self.practice.tick()
 
     # ---- the view -----------------------------------------------------------------------
     def view_time(self) -> float:
         tr = self.transport
         if tr is not None and tr.playing:
-            return max(0.0, tr.position_seconds())
+            # The drummer's performance is built at the song's tempo; the transport may
+            # play slower (practice speed, trainer): the place in ticks is the same.
+            return max(0.0, tr.position_ticks() * self.doc.song.step_seconds() / 3)
         return self.grid.cursor_seconds()
 
     def _request_frame(self) -> None:

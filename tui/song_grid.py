@@ -170,6 +170,8 @@ class SongGrid(Widget, can_focus=True):
         Binding("less_than_sign", "row_volume(-1)", "row vol-", key_display="<", show=False),
         Binding("greater_than_sign", "row_volume(1)", "row vol+", key_display=">", show=False),
         Binding("M", "choose_meter", "meter", show=False),
+        Binding("percent_sign", "app.speed", "speed", show=False),
+        Binding("T", "app.trainer", "trainer", show=False),
         Binding("N", "edit_title", "title", show=False),
     ]
 

@@ -27,7 +27,7 @@ class Feed:
     prog: Program
     s0: int
     u0: float
-    block: int | None = None  # None: the whole song; else the looped block
+    block: int | tuple[int, int] | None = None  # None: the whole song; else the loop
     min_tick: int = -(1 << 60)
     song_min_tick: int = -(1 << 60)  # a count-in's clicks sit below the music's first tick
     count_in: bool = False
@@ -95,6 +95,6 @@ class Feed:
         u = self.clock(s)
         if self.block is None:
             return min(u, self.length_u)
-        start, _ = self.prog.score.block_ticks(self.block)
+        start, _ = self.prog.span(self.block)
         b0 = self.prog.seconds(start)
         return b0 + (u % self.length_u if u >= 0 else u)

@@ -10,7 +10,6 @@ not change with tempo; seconds and samples are derived from them at the current 
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -22,6 +21,7 @@ from core.audio.samples import sound_from_array
 from core.audio.synth import click
 
 TICKS_PER_STEP = 3
+STEPS_PER_QUARTER = 8
 TICKS_PER_QUARTER = 24
 METRONOME_ACCENT = "metronome/accent"
 METRONOME_BEAT = "metronome/beat"
@@ -45,14 +45,26 @@ class Score:
     beats_per_bar: int
     tempo: float
     strokes_at: Callable[[float], Sequence[Any]]
+    # The steps where the meter's beats start in a bar (quarters in x/4, dotted quarters in
+    # 6/8 9/8 12/8, 2+2+3 eighths in 7/8) and the bar's length: the metronome's clicks.
+    beat_steps: tuple[int, ...] = ()
+    bar_steps: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.beat_steps:
+            self.beat_steps = tuple(range(0, self.beats_per_bar * STEPS_PER_QUARTER,
+                                          STEPS_PER_QUARTER))
+        if not self.bar_steps:
+            self.bar_steps = self.beats_per_bar * STEPS_PER_QUARTER
 
     @classmethod
     def from_song(cls, kit: Any, song: Any) -> Score:
         meter = song.meter
-        # The metronome counts quarter notes (the beat of SPEC §3).
-        beats = meter.numerator * 4 // meter.denominator
+        # The metronome counts the meter's beats (Meter.beats); each block starts a bar.
+        beats = len(meter.beats)
         return cls([b.length for b in song.blocks], beats, float(song.tempo),
-                   lambda tempo: strokes_of(kit, song, tempo))
+                   lambda tempo: strokes_of(kit, song, tempo), tuple(meter.beats),
+                   meter.bar_steps)
 
     @property
     def length_ticks(self) -> int:
@@ -67,7 +79,20 @@ class Score:
 
     @property
     def bar_ticks(self) -> int:
-        return self.beats_per_bar * TICKS_PER_QUARTER
+        return self.bar_steps * TICKS_PER_STEP
+
+    def beat_ticks(self, first_tick: int, end_tick: int) -> list[tuple[int, bool]]:
+        """(tick, accented) of every beat in [first_tick, end_tick): each block is a bar
+        (perhaps a short one), accented on its first step (Meter.accent)."""
+        out = []
+        start = 0
+        for length in self.block_steps:
+            for b in self.beat_steps:
+                tick = (start + b) * TICKS_PER_STEP
+                if b < length and first_tick <= tick < end_tick:
+                    out.append((tick, b == 0))
+            start += length
+        return out
 
 
 def ensure_metronome(bank: VoiceBank) -> None:
@@ -120,11 +145,9 @@ class Program:
         """Metronome clicks on every quarter note in [first_tick, end_tick) of the song's
         beat grid, accented on each bar's first beat; times relative to ``origin_tick``."""
         ensure_metronome(self.bank)
-        bar = self.score.bar_ticks
-        q = TICKS_PER_QUARTER
         rows = []
-        for tick in range(math.ceil(first_tick / q) * q, end_tick, q):
-            hid = METRONOME_ACCENT if tick % bar == 0 else METRONOME_BEAT
+        for tick, accent in self.score.beat_ticks(first_tick, end_tick):
+            hid = METRONOME_ACCENT if accent else METRONOME_BEAT
             hv = self.bank.voices[hid]
             rows.append((self.seconds(tick - origin_tick), hv.layers[0].sound, CLICK_GAIN,
                          CLICK_GAIN, -1, -1, tick))
@@ -137,8 +160,9 @@ class Program:
         ensure_metronome(self.bank)
         bar = self.score.bar_ticks
         rows = []
-        for tick in range(-bar, 0, TICKS_PER_QUARTER):
-            hid = METRONOME_ACCENT if tick == -bar else METRONOME_BEAT
+        for b in self.score.beat_steps:
+            tick = -bar + b * TICKS_PER_STEP
+            hid = METRONOME_ACCENT if b == 0 else METRONOME_BEAT
             snd = self.bank.voices[hid].layers[0].sound
             rows.append((origin_s + self.seconds(tick), snd, CLICK_GAIN, CLICK_GAIN, -1, -1,
                          origin_tick + tick))
@@ -149,9 +173,13 @@ class Program:
         return self.seconds(self.score.bar_ticks)
 
     # --- one block (or the whole song), looped ------------------------------------------
-    def span(self, index: int | None) -> tuple[int, int]:
-        """Tick span of block ``index``; None: the whole song."""
-        return (0, self.score.length_ticks) if index is None else self.score.block_ticks(index)
+    def span(self, index: int | tuple[int, int] | None) -> tuple[int, int]:
+        """Tick span of block ``index`` or of blocks (first, last); None: the whole song."""
+        if index is None:
+            return 0, self.score.length_ticks
+        if isinstance(index, tuple):
+            return self.score.block_ticks(index[0])[0], self.score.block_ticks(index[1])[1]
+        return self.score.block_ticks(index)
 
     def block_events(self, index: int | None) -> tuple[Events, float]:
         """Events of block ``index`` (None: the whole song) with ticks and times from its

@@ -51,7 +51,7 @@ async def test_mode_switching(rock):
         await pilot.press("f2")
         assert app.mode == "kit" and switcher.current == "kit-editor"
         assert app.focused is app.query_one("#kit-tree")
-        assert "[kit editor]" in str(app.query_one("#header").render())
+        assert "kit editor" in str(app.query_one("#header").render())
         await pilot.press("f1")
         assert app.mode == "song" and app.focused is app.grid
         await pilot.press("tab")
