@@ -92,13 +92,17 @@ class DrumtutorApp(App):
         Binding("f8", f"zoom({ZOOM_STEP})", "zoom in", show=False),
     ]
 
-    def __init__(self, doc: Document, transport=None, graphics: str = "halfblock",
+    def __init__(self, doc: Document, transport=None, graphics="halfblock",
                  notices: list[str] | None = None, figure=None) -> None:
         super().__init__()
         self.doc = doc
         self.figure = figure  # core.motion.figure.Figure (--drummer), None: the default
         self.transport = transport
-        self.graphics = graphics
+        # The view's protocol: a name, or what detection chose (with the cell's pixels);
+        # view_options: max_fps, low_bandwidth (the command line's --max-fps, --low-bandwidth).
+        self.graphics_setup = graphics if not isinstance(graphics, str) else None
+        self.graphics = graphics if isinstance(graphics, str) else graphics.mode
+        self.view_options: dict = {}
         self.files = Files(self)
         self.practice = Practice(self)
         self.mode = "song"
@@ -128,7 +132,9 @@ class DrumtutorApp(App):
                     yield Static(SONG_KEYS, classes="keys")
                 yield KitEditor(id="kit-editor")
             if self.graphics != "none":
-                yield ViewPane(self._pose_at, id="view", figure=self.figure)
+                yield ViewPane(self._pose_at, id="view", figure=self.figure,
+                               graphics=self.graphics_setup or self.graphics,
+                               **self.view_options)
         yield Static(id="status")
         yield Footer()
 
@@ -299,7 +305,7 @@ class DrumtutorApp(App):
             self.performance = None  # it belongs to the old kit
             view = self.view
             if view is not None and view.worker is not None:
-                view.worker.set_kit(self.doc.kit)
+                view.worker.set_kit(view.drawn_kit(self.doc.kit))
                 self._apply_camera()
         self.grid.follow_rows()
         self.grid.refresh(layout=True)
