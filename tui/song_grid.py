@@ -173,6 +173,7 @@ class SongGrid(Widget, can_focus=True):
         Binding("percent_sign", "app.speed", "speed", show=False),
         Binding("T", "app.trainer", "trainer", show=False),
         Binding("N", "edit_title", "title", show=False),
+        Binding("I", "import_file", "import", show=False),
     ]
 
     def __init__(self, **kwargs) -> None:
@@ -644,6 +645,12 @@ class SongGrid(Widget, can_focus=True):
 
     def action_toggle_meter(self) -> None:
         self.action_choose_meter()
+
+    def action_import_file(self) -> None:
+        """A MIDI groove, a Hydrogen song or a Hydrogen kit (tui/importer.py)."""
+        from tui import importer
+
+        importer.ask(self.app)
 
     def action_edit_title(self) -> None:
         from tui.prompts import TextScreen
