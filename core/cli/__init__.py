@@ -25,6 +25,7 @@ COMMANDS: list[str] = [
     "import_",
     "export_midi",
     "export_groove",
+    "export_musicxml",
 ]
 
 
