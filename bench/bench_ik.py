@@ -27,6 +27,7 @@ from core.ik.synthetic import FOREARM, UPPER_ARM, bench_arm, humanoid
 N_TARGETS = int(os.environ.get("BENCH_IK_N", "1000"))
 N_FRAMES = int(os.environ.get("BENCH_IK_N", "1000"))
 TOL = 1e-3  # success: tip within 1 mm
+SOLVE_TOL = 1e-4  # what every solver is asked for in the one-attempt comparison
 METHODS = ("hybrid", "dls", "ccd")
 
 
@@ -120,38 +121,82 @@ def bench_arm_case(limited: bool) -> None:
               f"(FrameSolver; solve() {statistics.median(api) * 1e6:5.1f}, in one batch "
               f"{batch * 1e6:6.1f})  within 1 mm: {np.mean(errs_a < TOL) * 100:6.2f} %  "
               f"worst {errs_a.max() * 1e3:7.2f} mm  limits kept: {inside}")
+    one_attempt_case(skel, ch, targets)
+
+
+def one_attempt_case(skel: Skeleton, ch, targets: np.ndarray) -> None:
+    """Ours and ikpy asked for the same tolerance (SOLVE_TOL) and given ONE attempt each
+    from rest; then ours with its retries, counted apart. The hybrid's first attempt is
+    exactly a DLS solve, so "dls, no restarts" is the hybrid held to one attempt."""
+    print(f"   one attempt each, both asked for {SOLVE_TOL:g} (ours: metres at the tip; ikpy: "
+          f"its portable tol = scipy ftol/xtol), success = within {TOL * 1e3:g} mm:")
+    first = {}
+    for method in ("dls", "ccd"):
+        live = FrameSolver(skel, [ch], method=method, tol=SOLVE_TOL, restarts=0)
+        live.solve(targets[:1])
+        times, errs = [], []
+        for t in targets:
+            t0 = time.perf_counter()
+            pose = live.solve(t[None])
+            times.append(time.perf_counter() - t0)
+            errs.append(np.linalg.norm(skel.effector_position(ch, pose) - t))
+        first[method] = np.array(errs)
+        label = f"ours {method}" + (" (= hybrid's 1st)" if method == "dls" else "")
+        print(f"    {label:24s} median {statistics.median(times) * 1e6:8.1f} us/solve  "
+              f"within 1 mm: {np.mean(first[method] < TOL) * 100:6.2f} %")
     try:
         chain = ikpy_arm(skel)
     except ImportError:
-        print("  ikpy        not installed: `.venv/bin/pip install ikpy` (bench-only) to compare")
-        return
-    rest = np.zeros(6)
-    rest[1:4] = skel.rest[0, [1, 0, 2]]
-    rest[4] = skel.rest[1, 0]
-    # Same FK: check one random pose so the comparison is fair.
-    q = np.array([0.0, 0.3, -0.7, 0.5, -1.0, 0.0])
-    ours = skel.effector_position(ch, np.array([[q[2], q[1], q[3]], [q[4], 0.0, 0.0]]))
-    theirs = chain.forward_kinematics(q)[:3, 3]
-    assert np.allclose(ours, theirs, atol=1e-9), (ours, theirs)
-    times = []
-    errs = []
-    inside = True
+        print("    ikpy not installed: `.venv/bin/pip install ikpy` (bench-only) to compare")
+        chain = None
+    if chain is not None:
+        import ikpy
+
+        rest = np.zeros(6)
+        rest[1:4] = skel.rest[0, [1, 0, 2]]
+        rest[4] = skel.rest[1, 0]
+        # Same FK: check one random pose so the comparison is fair.
+        q = np.array([0.0, 0.3, -0.7, 0.5, -1.0, 0.0])
+        ours = skel.effector_position(ch, np.array([[q[2], q[1], q[3]], [q[4], 0.0, 0.0]]))
+        assert np.allclose(ours, chain.forward_kinematics(q)[:3, 3], atol=1e-9)
+        for label, kwargs in ((f"ikpy {ikpy.__version__}, tol {SOLVE_TOL:g}", {"tol": SOLVE_TOL}),
+                              (f"ikpy {ikpy.__version__}, defaults", {})):
+            times, errs = [], []
+            inside = True
+            for t in targets:
+                t0 = time.perf_counter()
+                sol = chain.inverse_kinematics(t, initial_position=rest, **kwargs)
+                times.append(time.perf_counter() - t0)
+                errs.append(np.linalg.norm(chain.forward_kinematics(sol)[:3, 3] - t))
+                for link, v in zip(chain.links[1:5], sol[1:5]):
+                    lo, hi = link.bounds
+                    inside &= bool(lo - 1e-9 <= v <= hi + 1e-9)
+            errs_a = np.array(errs)
+            print(f"    {label:24s} median {statistics.median(times) * 1e6:8.1f} us/solve  "
+                  f"within 1 mm: {np.mean(errs_a < TOL) * 100:6.2f} %  (one scipy "
+                  f"least_squares call; limits kept: {inside})")
+    # Ours with retries: the hybrid retries exactly the targets its first attempt (a DLS
+    # solve) misses by more than RESTART_MISS tolerances.
+    from core.ik.solver import DEFAULT_RESTARTS, RESTART_MISS
+
+    live = FrameSolver(skel, [ch], method="hybrid", tol=SOLVE_TOL)
+    live.solve(targets[:1])
+    times, errs = [], []
     for t in targets:
         t0 = time.perf_counter()
-        sol = chain.inverse_kinematics(t, initial_position=rest)
+        pose = live.solve(t[None])
         times.append(time.perf_counter() - t0)
-        errs.append(np.linalg.norm(chain.forward_kinematics(sol)[:3, 3] - t))
-        for link, v in zip(chain.links[1:5], sol[1:5]):
-            lo, hi = link.bounds
-            inside &= bool(lo - 1e-9 <= v <= hi + 1e-9)
-    errs_a = np.array(errs)
-    import ikpy
-
-    name = f"ikpy {ikpy.__version__}"
-    print(f"  {name:11s} median {statistics.median(times) * 1e6:8.1f} us/solve "
-          f"(scipy least_squares, default settings)       within 1 mm: "
-          f"{np.mean(errs_a < TOL) * 100:6.2f} %  worst {errs_a.max() * 1e3:7.2f} mm  "
-          f"limits kept: {inside}")
+        errs.append(np.linalg.norm(skel.effector_position(ch, pose) - t))
+    errs_a, times_a = np.array(errs), np.array(times)
+    retried = first["dls"] > RESTART_MISS * SOLVE_TOL
+    rescued = retried & (errs_a < TOL)
+    print(f"   ours hybrid with its retries (1 CCD retry, then up to {DEFAULT_RESTARTS} seeded "
+          f"restarts): within 1 mm: {np.mean(errs_a < TOL) * 100:6.2f} %; retried "
+          f"{int(retried.sum())} of {len(targets)} targets ({np.mean(retried) * 100:.1f} %), "
+          f"{int(rescued.sum())} of them rescued; median "
+          f"{statistics.median(times_a[~retried]) * 1e6:.1f} us without a retry, "
+          + (f"{statistics.median(times_a[retried]) * 1e6:.1f} us with"
+             if retried.any() else "none retried"))
 
 
 def frame_goals(skel: Skeleton, seed: int):

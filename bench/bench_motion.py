@@ -1,9 +1,16 @@
 """Motion benchmarks: the whole timeline of a 3-minute song with every pose at 48 frames/s,
 the per-frame pose time, and the measurement behind the arm method (key poses solved from
-rest and eased, against per-frame IK solved from rest or warm-started)."""
+rest and eased, against per-frame IK solved from rest or warm-started); and whole-process
+``drumtutor check-motion`` on a 3-minute song with the collision model at every frame, as
+the median of several runs, with where its time goes."""
 from __future__ import annotations
 
+import copy
+import os
+import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -14,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from core.motion.performance import Performance
 from core.motion.rig import SIDE_PREFIX, DrummerRig
-from core.song.files import load_song
+from core.song.files import load_song, save_song
 
 FPS = 48
 
@@ -115,7 +122,58 @@ def arm_methods_bench() -> None:
         report(name, poses, t)
 
 
+CHECK_RUNS = int(os.environ.get("BENCH_CHECK_RUNS", "7"))
+
+
+def check_motion_bench() -> None:
+    """``drumtutor check-motion SONG --json`` as a user runs it: a fresh process each time
+    (imports, the rig at the kit, the performance, every frame through the collision model,
+    the JSON), numba's cache warm; then the same steps timed inside one process."""
+    from core.motion.check import CHECK_FPS, check_performance, sweep, to_json
+
+    song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
+    loops = int(np.ceil(180.0 / song.duration()))
+    long = copy.deepcopy(song)
+    long.blocks = [copy.deepcopy(b) for _ in range(loops) for b in song.blocks]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rock-3min.toml"
+        save_song(long, path, kit)
+        cmd = [sys.executable, "-m", "core.cli", "check-motion", str(path), "--json"]
+        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, check=True)  # warm the cache
+        walls, cpus = [], []
+        for _ in range(CHECK_RUNS):
+            r0 = os.times()
+            t0 = time.perf_counter()
+            subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, check=True)
+            walls.append(time.perf_counter() - t0)
+            r1 = os.times()
+            cpus.append((r1.children_user - r0.children_user)
+                        + (r1.children_system - r0.children_system))
+        song3, kit3 = load_song(path)
+    t0 = time.perf_counter()
+    rig = DrummerRig.for_kit(kit3)
+    t_rig = time.perf_counter() - t0
+    t_build, perf = best(lambda: Performance.build(kit3, song3, rig=rig))
+    t_sweep, sw = best(lambda: sweep(perf))
+    t_check, (checks, summary) = best(lambda: check_performance(perf))
+    t_json, _ = best(lambda: __import__("json").dumps(to_json(checks, summary), indent=1))
+    print(f"check-motion, whole process: rock beat x{loops} = {perf.length:.0f} s, "
+          f"{len(perf.strokes)} strokes, {summary['frames']} frames at {CHECK_FPS:g} fps, "
+          f"{len(sw.model.pairs)} pairs of shapes")
+    print(f"  median of {CHECK_RUNS} runs: {statistics.median(walls):.2f} s wall "
+          f"(best {min(walls):.2f} s), {statistics.median(cpus):.2f} s CPU")
+    print("  inside one process (best of 3):")
+    print(f"    drummer set up at the kit:                {t_rig * 1000:7.1f} ms")
+    print(f"    performance (plan, key poses, clearance): {t_build * 1000:7.1f} ms")
+    print(f"    every frame through the collision model:  {t_sweep * 1000:7.1f} ms")
+    print(f"    check_performance (sweep + every figure): {t_check * 1000:7.1f} ms")
+    print(f"    JSON out:                                 {t_json * 1000:7.1f} ms")
+    print("    (the rest of a run: Python, numpy and numba imports and the song file)")
+
+
 if __name__ == "__main__":
+    check_motion_bench()
+    print()
     timeline_bench()
     print()
     arm_methods_bench()
