@@ -363,3 +363,29 @@ def test_the_apps_sticking_row_is_the_drummers_plan(default_kit):
     assert "error" not in got
     assert limbs(got["sticking"]) == limbs(got["perf"].strokes)
     assert {s.limb for s in got["sticking"] if s.hitpoint == "crash2/edge"} == {"LH"}
+
+
+def test_random_songs_keep_every_set_hand(default_kit):
+    """Any song the rules accept, with set hands, flams and drags anywhere, at any tempo:
+    every stick stroke gets a hand, the set ones theirs, in both planners."""
+    import random
+
+    rng = random.Random(11)
+    hids = [r.id for r in default_kit.hitpoints()]
+    songs = 0
+    while songs < 25:
+        song = Song(blocks=[Block()])
+        song.tempo = float(rng.choice([60, 100, 140, 200]))
+        for _ in range(rng.randrange(5, 16)):
+            song.blocks[0].notes[(rng.choice(hids), rng.randrange(32))] = Note(
+                rng.randrange(1, 129), offset=rng.choice([0, 0, 1, -1]),
+                hand=rng.choice([None, None, "R", "L"]),
+                grace=rng.choice([None, None, "flam", "drag"]))
+        if song_violations(default_kit, song):
+            continue
+        songs += 1
+        for planner in ("natural", "thesis"):
+            for tempo in (None, 40, 200):
+                for s in planned_strokes(default_kit, song, tempo, planner=planner):
+                    if s.kind in ("tip", "shoulder"):
+                        assert s.limb in ("RH", "LH") and s.limb == (s.set_hand or s.limb)
