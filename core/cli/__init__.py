@@ -24,6 +24,8 @@ COMMANDS: list[str] = [
     "export_motion",
     "import_",
     "export_midi",
+    "export_groove",
+    "export_musicxml",
 ]
 
 
