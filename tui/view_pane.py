@@ -32,7 +32,7 @@ from textual.widget import Widget
 from core.motion.pose import PoseSource
 from core.render.encode import kitty, sixel
 from core.render.encode.detect import Graphics
-from core.render.worker import FrameBudget
+from core.render.worker import FrameBudget, ViewportWorker
 from tui.halfblock import HalfBlockEncoder, changed_spans, text_strips
 
 # Bytes per second the view may write (SPEC of issue 10: ≤ 150 KB/s half-blocks, ≤ 1 MB/s
@@ -84,6 +84,10 @@ class ViewPane(Widget):
         self._timer = None
         self._resend_queued = False
         self._frame_stamps: list[float] = []  # when frames were shown (monotonic)
+        self.serve = os.environ.get("DRUMTUTOR_SHARE", "1") != "0"  # drumtutor view
+        self.share = None
+        self.share_error: str | None = None
+        self._kit = None  # the kit as drawn, for viewers that attach later
         self.budget = self._new_budget()
 
     # ---- set-up --------------------------------------------------------------------------
@@ -108,18 +112,40 @@ class ViewPane(Widget):
 
     def start(self, kit) -> None:
         from core.render.loading import load_drummer
-        from core.render.worker import ViewportWorker
 
         cols, rows = self._cells_now()
         self._cells = (cols, rows)
         self._pixels = self.pixel_size(cols, rows)
         self._reset_strips()
-        self.worker = ViewportWorker(*self._pixels, self._pose, cols=cols, rows=rows,
-                                     on_frame=self._on_frame)
+        self.worker = _PaneWorker(self, *self._pixels, self._pose, cols=cols, rows=rows,
+                                  on_frame=self._on_frame)
         self.worker.start()
         self.worker.set_kit(self.drawn_kit(kit))
         humanoid = self.figure.humanoid if self.figure is not None else None
         self.worker.do(lambda vp: vp.set_drummer(humanoid or load_drummer()))
+        if self.serve:
+            self._serve()
+
+    def _serve(self) -> None:
+        """Share the view with ``drumtutor view`` in other terminals (core.render.share):
+        each viewer gets a worker of its own, drawing the same time as this pane."""
+        from core.render.loading import load_drummer
+        from core.render.share import ViewServer
+        from core.render.worker import ViewportWorker
+
+        def make_worker(w: int, h: int, on_frame):
+            worker = ViewportWorker(w, h, self._pose, on_frame=on_frame)
+            worker.start()
+            if self._kit is not None:
+                worker.set_kit(self._kit)
+            humanoid = self.figure.humanoid if self.figure is not None else None
+            worker.do(lambda vp: vp.set_drummer(humanoid or load_drummer()))
+            return worker
+
+        try:
+            self.share = ViewServer(make_worker)
+        except OSError as exc:  # another app serves there, or no private folder
+            self.share_error = str(exc)
 
     def drawn_kit(self, kit):
         """The kit as drawn: with another figure (--drummer), its throne where that
@@ -267,6 +293,8 @@ class ViewPane(Widget):
         if self.budget.ready(now):
             self._pending = None
             self.worker.request(t)
+            if self.share is not None:
+                self.share.request(t)
             self._check_resolution()
             return
         self._pending = t
@@ -308,9 +336,26 @@ class ViewPane(Widget):
         if self.mode == "kitty" and self._last_payload is not None:
             self._delete_image()  # the terminal keeps images until told: not after we exit
             self._last_payload = None
+        if self.share is not None:
+            self.share.close()
+            self.share = None
         if self.worker is not None:
             self.worker.stop()
             self.worker = None
+
+
+class _PaneWorker(ViewportWorker):
+    """The pane's worker: a new kit goes to the viewers' workers too."""
+
+    def __init__(self, pane: ViewPane, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.pane = pane
+
+    def set_kit(self, kit) -> None:
+        super().set_kit(kit)
+        self.pane._kit = kit
+        if self.pane.share is not None:
+            self.pane.share.each_worker(lambda w: w.set_kit(kit))
 
 
 def _strips_bytes(strips: list[Strip], spans) -> int:

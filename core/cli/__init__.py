@@ -26,6 +26,7 @@ COMMANDS: list[str] = [
     "export_midi",
     "export_groove",
     "export_musicxml",
+    "view",
 ]
 
 

@@ -13,6 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SIZE = (120, 40)
 
 os.environ.setdefault("DRUMTUTOR_AUDIO", "null")
+os.environ.setdefault("DRUMTUTOR_SHARE", "0")  # no view socket from test apps
 
 
 @pytest.fixture(scope="session")
