@@ -57,6 +57,8 @@ class Transport:
         self._history: deque[Feed] = deque(maxlen=16)
         self._stopped_at = 0.0  # song seconds, while stopped
         self._loop: tuple[int, int] | None = None  # the looped blocks (first, last)
+        # A hitpoint heard on its own (the kit editor's audition): its own mixer and events.
+        self._audition: tuple[Mixer, Events, int] | None = None
         self.notify = notify
         if output is True:
             self.output: AudioOutput | None = AudioOutput(self.render, self.rate, notify=notify)
@@ -336,11 +338,33 @@ class Transport:
                     self._feed = None
             elif self._mixer.state.sounding():
                 self._mixer.mix_into(out, self._pos, _NO_EVENTS, 0)
+            if self._audition is not None:
+                mixer, ev, e = self._audition
+                e = mixer.mix_into(out, self._pos, ev, e)
+                self._audition = (mixer, ev, e) if e < len(ev) or mixer.state.sounding() \
+                    else None
             for tail in self._tails:
                 tail.mix_into(out, self._pos, _NO_EVENTS, 0)
             self._tails = [t for t in self._tails if t.state.sounding()]
             self._pos += frames
         return out
+
+    def audition(self, hitpoint: str, velocity: int = 100) -> bool:
+        """Sound one stroke on ``hitpoint`` now (playing or not), as the kit editor's
+        "hear it" key does. False when the hitpoint has no sound at that velocity."""
+        with self._lock:
+            ev = self.bank.events([_Hit(0.0, hitpoint, int(velocity))])
+            if not len(ev):
+                return False
+            self._audition = (Mixer(self.bank), ev.shifted(self._pos), 0)
+        if self.output is not None:
+            self.output.open()
+            self.output.start()
+        return True
+
+    @property
+    def auditioning(self) -> bool:
+        return self._audition is not None
 
     def close(self) -> None:
         if self.output is not None:
@@ -348,3 +372,10 @@ class Transport:
 
 
 _NO_EVENTS = Events.empty()
+
+
+class _Hit:
+    """One stroke for ``VoiceBank.events``: a time, a hitpoint, a velocity."""
+
+    def __init__(self, time: float, hitpoint: str, velocity: int) -> None:
+        self.time, self.hitpoint, self.velocity = time, hitpoint, velocity

@@ -36,6 +36,8 @@ from tui.song_grid import SongGrid
 from tui.view_pane import ViewPane
 
 PLAY_FPS = 24
+NARROW_BELOW = 110  # columns: below this the view is toggled in, not beside the editor
+SHORT_BELOW = 36  # rows: below this the key list lives only in the ? screen
 _install_partial_update()  # partial screen updates cropped to what changed
 CAMERAS = ("front", "drummer", "left", "right", "top")
 # The view that shows both hands and the kit best (the README's picture).
@@ -58,10 +60,17 @@ class DrumtutorApp(App):
     CSS = """
     #header { height: 1; background: $primary-background; color: $text; padding: 0 1; }
     #main { height: 1fr; }
-    #editors { width: 64; min-width: 56; }
+    #editors { width: 72; min-width: 56; }
     #editors.wide { width: 1fr; }
-    #song-editor { height: 1fr; overflow-y: auto; }
-    .keys { color: $text-muted; padding: 1 1 0 1; }
+    #song-editor { height: 1fr; overflow: auto auto; }
+    .keys { color: $text-muted; padding: 1 1 0 1; width: auto; }
+    /* Small terminals: the editor takes the width, the view is toggled in (V) instead of
+       squeezed beside it; the key list moves to the ? screen. */
+    .narrow #editors { width: 1fr; min-width: 0; }
+    .narrow ViewPane { display: none; }
+    .narrow.show-view #editors { display: none; }
+    .narrow.show-view ViewPane { display: block; width: 1fr; border-left: none; }
+    .short .keys { display: none; }
     #status { height: 1; padding: 0 1; background: $panel; }
     #status.error { color: $error; text-style: bold; }
     ViewPane { border-left: solid $panel; }
@@ -82,6 +91,7 @@ class DrumtutorApp(App):
         Binding("f3", "metronome", "click", priority=True),
         Binding("f4", "count_in", "count-in", priority=True),
         Binding("question_mark", "help", "keys"),
+        Binding("V", "toggle_view", "view", show=False),
         Binding("ctrl+q", "quit_app", "quit", priority=True),
         Binding("v", "camera", "camera", show=False),
         Binding("ctrl+left", f"orbit({-ORBIT_STEP}, 0)", "orbit", show=False),
@@ -182,8 +192,9 @@ class DrumtutorApp(App):
         except (NotImplementedError, RuntimeError, ValueError):
             pass  # not the main thread (some test runners): SIGTERM keeps its default
         self.refresh_header()
+        self._fit(self.size.width, self.size.height)
         self.status("; ".join(self._notices) if self._notices else
-                    "F1 song editor · F2 kit editor · Space strikes a cell · F5 plays")
+                    "? lists every key · F1 song · F2 kit · Space strikes a cell · F5 plays")
 
     def _start_view(self) -> None:
         view = self.view
@@ -281,7 +292,25 @@ class DrumtutorApp(App):
         self.main_screen.query_one("#header", Static).update(t)
 
     def on_resize(self, event) -> None:
+        self._fit(event.size.width, event.size.height)
         self.refresh_header()
+
+    def _fit(self, width: int, height: int) -> None:
+        self.set_class(width < NARROW_BELOW, "narrow")
+        self.set_class(height < SHORT_BELOW, "short")
+
+    def action_toggle_view(self) -> None:
+        """In a narrow terminal: the 3D view instead of the editor, and back."""
+        if self.view is None:
+            self.status("no 3D view (--graphics none)", error=True)
+            return
+        if not self.has_class("narrow"):
+            self.status("the view is beside the editor (V swaps them in a narrow terminal)")
+            return
+        self.toggle_class("show-view")
+        showing = self.has_class("show-view")
+        self.status("the 3D view (V: back to the editor)" if showing else "the editor")
+        self._request_frame()
 
     # ---- editing ------------------------------------------------------------------------
     def apply(self, cmd: Command) -> bool:

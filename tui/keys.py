@@ -1,20 +1,107 @@
-"""The key help shown under each editor (the bindings themselves live on the widgets)."""
+"""Every key of the app, in one place: the ``?`` screen shows these tables, the README
+has the same tables (a test compares them), and the short lists under each editor come
+from here too. The bindings themselves live on the widgets."""
 from __future__ import annotations
 
+EVERYWHERE = [
+    ("?", "every key (this screen; Escape closes it)"),
+    ("F1 / F2 / Tab", "song editor / kit editor / switch"),
+    ("u or ctrl+z, ctrl+r or ctrl+y", "undo, redo (one history for kit and song)"),
+    ("ctrl+n, ctrl+o", "new song (on this kit), open a song or a kit (Tab completes paths)"),
+    ("ctrl+s, F12", ("save; save as (asks before replacing a file; shipped demos are templates "
+                    "and ask for a new name; an edited kit is saved beside the song as "
+                    "`<song>-kit.toml`)")),
+    ("ctrl+q", "quit (asks when there are unsaved edits; ctrl+q again quits without saving)"),
+    ("ctrl+p", ("command palette: new, open, save, save as, new kit, open kit, save kit as, "
+               "keys, quit")),
+    ("v, ctrl+arrows, F7 / F8", ("next camera (front, drummer, left, right, top), orbit, "
+                                "zoom out / in")),
+    ("V", "in a narrow terminal: the 3D view instead of the editor, and back"),
+]
+
+PRACTICE = [
+    ("F5", "play from the cursor / stop (the cursor goes back where playing started)"),
+    ("F6", "loop the cursor's block (again: play on through the song)"),
+    ("F9", "loop blocks: `3-5`, `4`, or `all` (the whole song, again and again)"),
+    ("F3, F4", "metronome on / off, count-in (a bar of clicks) on / off"),
+    ("%", "practice speed 100 → 75 → 50 % (the song's tempo stays)"),
+    ("T", "tempo trainer: `START STEP LOOPS TARGET`, e.g. `60 5 2 100` (again: off)"),
+]
+
+SONG = [
+    ("arrows or h j k l", "move the cursor"),
+    ("shift+arrows", "select a range across rows and steps (Escape: none)"),
+    ("Home / End, w / b", "first / last step; next / previous beat (as the meter groups them)"),
+    ("n / p (PageDown / PageUp)", "next / previous block (a block is at most a bar)"),
+    ("Space (or mouse click)", ("strike the cell: a note at the current velocity and offset; "
+                               "again: 20 softer, then deleted")),
+    ("x or Delete (or right click)", "delete the note, or clear the selection"),
+    ("y or ctrl+c, ctrl+x, ctrl+v", "copy, cut, paste (at the cursor, across rows and blocks)"),
+    ("D", "duplicate the selection right after itself (no selection: the block)"),
+    ("f", "fill the row (or the selection) with a note every N steps"),
+    ("1 2 3 4 5", ("velocity ghost 25, soft 50, medium 75, loud 100, accent 127 "
+                  "(on a selection: its notes too)")),
+    ("+ or ], - or [", "current velocity up / down by 8"),
+    (", / .", "current offset a third of a step early / late (2/4, 4/4, 5/4, 7/4 only)"),
+    ("e", "edit step 0 → 1 → 2 → 4 → 8: Space moves the cursor on by it"),
+    ("R / L", "the note's hand set to right / left (again: automatic); the planner keeps it"),
+    ("g", "grace note: flam → drag → none"),
+    ("o", "hi-hat (a stick row of the hi-hat): open → half → closed → as the hitpoint plays"),
+    ("a, c, d", "add, copy, delete a block"),
+    ("#", "the block's length: steps (1..a bar) or beats, e.g. `2b`"),
+    ("t, { / }", "type the song's tempo (e.g. 72); tempo -1 / +1 BPM"),
+    ("M", "the meter: 2/4 3/4 4/4 5/4 7/4 6/8 7/8 9/8 12/8 (a refusal says why)"),
+    ("m, s", "mute, solo the row"),
+    ("< / >", "the row's volume 10 % down / up (0..100 %; shown in the line under the grid)"),
+    ("N", "the song's title"),
+]
+
+KIT = [
+    ("arrows or j / k, h / l", "move in the tree; collapse / expand a part"),
+    ("i, a or Insert", ("add a child part (only what the catalog allows there), placed beside "
+                       "its siblings")),
+    ("x, d or Delete", "remove the part and everything on it"),
+    ("w / s, shift+left / shift+right, e / q", ("move 2 cm away / near, left / right, "
+                                               "up / down (W S A D E Q: 2 mm)")),
+    ("r / R, y / Y, z / Z", "rotate ±5° about x / y / z"),
+    ("p / P", "hand priority − / +"),
+    ("M", "mirror the kit for the other hand"),
+    ("=", ("an exact value: on a part `y 65` (cm) or `rx -10` (degrees); on a hitpoint "
+          "`x 5`, `name rim`, `kind shoulder`")),
+    ("l", ("on a hitpoint (a · leaf): its dynamic levels; edit (the sound from a file "
+          "prompt), remove, or add one")),
+    ("Enter", "on a hitpoint: hear it (the loudest level at velocity 100)"),
+    ("f", "on a hitpoint: its force in % (0..400; 100 = as recorded)"),
+    ("K", "a new empty kit for this song"),
+    ("o, O", ("load another kit file for the song (its rows follow); save the kit as a file "
+             "of its own (its sounds copied to `NAME-sounds/`)")),
+]
+
+PROMPTS = [
+    ("Enter, Escape", "accept (a wrong value is said under it and kept to fix), cancel"),
+    ("Tab", "in a file prompt: complete the path (several matches are listed)"),
+    ("y / n", "answer a question yes / no"),
+]
+
+KEY_TABLES = [
+    ("Everywhere", EVERYWHERE),
+    ("Practice (the transport)", PRACTICE),
+    ("Song editor", SONG),
+    ("Kit editor", KIT),
+    ("Prompts and questions", PROMPTS),
+]
+
 SONG_KEYS = """\
-[b]arrows hjkl[/] move      [b]Space[/] strike (again: softer)
-[b]x Del[/] delete          [b]+ -[/] velocity    [b], .[/] early / late
-[b]n p[/] next / prev block  [b]a c d[/] add / copy / delete block
-[b]t T[/] tempo -/+          [b]m s[/] mute / solo the row
-[b]< >[/] row volume -/+ 10 %  [b]M[/] meter 4/4 ↔ 3/4  [b]N[/] title  [b]I[/] import
-[b]F5[/] play / stop         [b]F6[/] loop this block
-[b]u ^r[/] undo / redo       [b]^s[/] save        [b]^q[/] quit
-[b]F2 Tab[/] kit editor      [b]v[/] camera  [b]^arrows[/] orbit  [b]F7 F8[/] zoom"""
+[b]arrows hjkl[/] move  [b]shift+arrows[/] select  [b]w b[/] beat  [b]n p[/] block
+[b]Space[/] strike  [b]x[/] delete  [b]1-5[/] velocity  [b]R L[/] hand  [b]g[/] flam  [b]o[/] hi-hat
+[b]y ^x ^v[/] copy cut paste  [b]D[/] duplicate  [b]f[/] fill  [b]e[/] edit step
+[b]a c d[/] add / copy / delete block  [b]#[/] length  [b]t[/] tempo  [b]M[/] meter
+[b]F5[/] play  [b]F6 F9[/] loop  [b]F3 F4[/] click / count-in  [b]%[/] speed  [b]T[/] trainer
+[b]?[/] every key  [b]^s F12[/] save / as  [b]^o ^n[/] open / new  [b]^q[/] quit"""
 
 KIT_KEYS = """\
-[b]i Ins[/] add a part       [b]x Del[/] remove the part and all on it
-[b]w s[/] move away / near   [b]a d[/] left / right   [b]e q[/] up / down
-[b]W S A D E Q[/] fine moves [b]r y z[/] rotate about x y z (R Y Z back)
-[b]p P[/] hand priority -/+  [b]M[/] mirror the kit  [b]=[/] exact value
-[b]l f[/] hitpoint levels / force  [b]o O[/] load a kit / save as
-[b]F1 Tab[/] song editor     [b]u ^r[/] undo / redo   [b]^s[/] save"""
+[b]arrows jk hl[/] tree  [b]i a[/] add a part  [b]x d[/] remove it
+[b]w s[/] away / near  [b]shift+←→[/] left / right  [b]e q[/] up / down  (shift: fine)
+[b]r y z[/] rotate (R Y Z back)  [b]p P[/] priority  [b]M[/] mirror  [b]=[/] exact value
+[b]l f Enter[/] hitpoint levels / force / hear it  [b]K o O[/] new / load / save kit as
+[b]?[/] every key  [b]F1 Tab[/] song editor  [b]u ^r[/] undo / redo"""

@@ -44,10 +44,18 @@ class KitTree(Tree[str]):
     maps a leaf's node id to its hitpoint id)."""
 
     BINDINGS: ClassVar[list] = [
-        Binding("insert,i", "add_child", "add part"),
-        Binding("delete,x", "remove", "remove"),
+        Binding("insert,i,a", "add_child", "add part"),
+        Binding("delete,x,d", "remove", "remove"),
+        # hjkl as in the song editor: j / k move in the tree, h / l fold and unfold.
+        Binding("j", "cursor_down", "down", show=False),
+        Binding("k", "cursor_up", "up", show=False),
+        Binding("h", "fold", "fold", show=False),
+        Binding("l", "unfold_or_levels", "unfold / levels", show=False),
+        Binding("enter", "enter", "hear / fold", show=False),
         *[Binding(k, f"move('{ax}', {d * MOVE_COARSE_M})", f"move {ax}", show=False)
-          for k, (ax, d) in _MOVES.items()],
+          for k, (ax, d) in _MOVES.items() if k not in "ad"],
+        Binding("shift+left", f"move('x', {MOVE_COARSE_M})", "move left", show=False),
+        Binding("shift+right", f"move('x', {-MOVE_COARSE_M})", "move right", show=False),
         *[Binding(k.upper(), f"move('{ax}', {d * MOVE_FINE_M})", f"fine {ax}", show=False)
           for k, (ax, d) in _MOVES.items()],
         Binding("r", "rotate('x', 1)", "tilt", show=False),
@@ -63,7 +71,6 @@ class KitTree(Tree[str]):
         Binding("o", "load_kit", "load kit"),
         Binding("O", "save_kit_as", "save kit as", show=False),
         Binding("K", "new_kit", "new kit", show=False),
-        Binding("l", "levels", "levels", show=False),
         Binding("f", "force", "force", show=False),
     ]
 
@@ -79,6 +86,47 @@ class KitTree(Tree[str]):
         """The hitpoint id of the selected leaf, or None when a part is selected."""
         node = self.cursor_node
         return self.leaf_hids.get(node.id) if node is not None else None
+
+    def action_fold(self) -> None:
+        """Fold the part (or go up to its parent when it is folded or a leaf)."""
+        node = self.cursor_node
+        if node is None:
+            return
+        if node.allow_expand and node.is_expanded:
+            node.collapse()
+        elif node.parent is not None:
+            self.move_cursor(node.parent)
+
+    def action_unfold_or_levels(self) -> None:
+        """On a hitpoint: its dynamic levels; on a part: unfold it, or go to its first
+        child."""
+        node = self.cursor_node
+        if node is None:
+            return
+        if self.selected_hitpoint() is not None:
+            self.action_levels()
+        elif node.allow_expand and not node.is_expanded:
+            node.expand()
+        elif node.children:
+            self.move_cursor(node.children[0])
+
+    def action_enter(self) -> None:
+        """On a hitpoint: hear it (its loudest level at velocity 100); on a part: fold or
+        unfold it."""
+        hid = self.selected_hitpoint()
+        if hid is None:
+            node = self.cursor_node
+            if node is not None and node.allow_expand:
+                node.toggle()
+            return
+        tr = self.app.transport
+        if tr is None:
+            self.app.status("no sound output: cannot play the hitpoint", error=True)
+            return
+        if tr.audition(hid, 100):
+            self.app.status(f"{hid}: heard at velocity 100")
+        else:
+            self.app.status(f"{hid}: no sound at velocity 100 (add a level with l)", error=True)
 
     def action_add_child(self) -> None:
         from tui.prompts import ChoiceScreen
@@ -130,6 +178,9 @@ class KitTree(Tree[str]):
         to -10 degrees about x."""
         from tui.prompts import TextScreen
 
+        if self.selected_hitpoint() is not None:
+            self._edit_hitpoint()
+            return
         if (part := self._part_or_refuse()) is None:
             return
 
@@ -146,6 +197,30 @@ class KitTree(Tree[str]):
         self.app.push_screen(TextScreen(f"{part}: set a position (cm) or rotation (°)",
                                         "x 12.5 | y 65 | z -30 | rx 10 | ry -5 | rz 0"),
                              entered)
+
+    def _edit_hitpoint(self) -> None:
+        """A hitpoint's place (cm, in its part's frame), kind or name: ``x 5``,
+        ``kind shoulder``, ``name rim``; the song's notes follow a new name."""
+        from tui.prompts import TextScreen
+
+        hid = self.selected_hitpoint()
+        h = ops.get_hitpoint(self.app.doc.kit, hid)[1]
+
+        def check(text: str) -> str | None:
+            try:
+                parse_hitpoint_change(h, text)
+            except ValueError as exc:
+                return str(exc)
+            return None
+
+        def entered(text: str | None) -> None:
+            if text is not None:
+                self.app.apply(EditHitpoint(hid, parse_hitpoint_change(h, text)))
+
+        pos = " ".join(f"{a} {v * 100:+.1f}" for a, v in zip("xyz", h.position))
+        self.app.push_screen(TextScreen(
+            f"{hid} ({h.kind}, at {pos} cm): x|y|z CM, kind {'|'.join(HITPOINT_KINDS)}, "
+            "or name NEW", "x 5 | kind shoulder | name rim", check=check), entered)
 
     def action_mirror(self) -> None:
         self.app.apply(MirrorKit())
@@ -173,7 +248,7 @@ class KitTree(Tree[str]):
                 index = int(oid.removeprefix("level-"))
                 self.app.push_screen(
                     ChoiceScreen(f"{hid} level {index + 1}: {_level_text(levels[index])}",
-                                 [("edit", "edit: SOUND VMIN VMAX"), ("remove", "remove")]),
+                                 [("edit", "edit: its sound, then its velocities"), ("remove", "remove")]),
                     lambda what: self._level_action(hid, index, levels[index], what))
 
         options = [(f"level-{i}", _level_text(lv)) for i, lv in enumerate(levels)]
@@ -187,39 +262,66 @@ class KitTree(Tree[str]):
             self._ask_level(hid, index, level)
 
     def _ask_level(self, hid: str, index: int | None, level: DynamicLevel | None) -> None:
-        """Asks "SOUND VMIN VMAX": a new level (``index`` None) or a change of one."""
-        from tui.prompts import TextScreen
+        """A new level (``index`` None) or a change of one: first its sound, from a file
+        prompt (Tab completes names in the kit's sounds folder; any path works and is
+        copied there when the kit is saved), then its velocity range."""
+        from tui.prompts import PathScreen, TextScreen
 
         kit = self.app.doc.kit
-        folder = kit.sounds_dir.name + "/" if kit.sounds_dir is not None else "the kit's folder"
+        folder = kit.sounds_dir
 
-        def entered(text: str | None) -> None:
-            if not text or not text.strip():
-                return
+        def sound_problem(text: str) -> str | None:
+            name = text.strip()
+            if not name:
+                return "type a sound file's name, or Escape to cancel"
+            if (level is None or name != level.sound) and not self._sound_file(name).is_file():
+                return f"{name}: no such sound file" + (f" (in {folder})" if folder else "")
+            return None
+
+        def velocities_problem(text: str) -> str | None:
             try:
-                sound, vmin, vmax = parse_level(text)
+                parse_velocities(text)
             except ValueError as exc:
-                self.app.status(str(exc), error=True)
-                return
-            kit = self.app.doc.kit
-            if (level is None or sound != level.sound) and not kit.sound_path(sound).is_file():
-                self.app.status(f"sound file {sound!r} not found in {kit.sounds_dir}", error=True)
-                return
-            if index is None:
-                self.app.apply(AddLevel(hid, DynamicLevel(sound, vmin, vmax)))
-            else:
-                self.app.apply(EditLevel(hid, index, {"sound": sound, "vmin": vmin,
-                                                      "vmax": vmax}))
+                return str(exc)
+            return None
 
-        what = "new level" if index is None else f"level {index + 1}"
-        # The level's own text to edit; for a new one, the loudest level's (End edits it).
         like = level or max(ops.get_hitpoint(kit, hid)[1].levels, default=None,
                             key=lambda lv: (lv.vmax, lv.vmin))
-        self.app.push_screen(
-            TextScreen(f"{hid} {what}: SOUND VMIN VMAX (a sound in {folder})",
-                       "snare-head-1.wav 1 50",
-                       f"{like.sound} {like.vmin} {like.vmax}" if like else ""),
-            entered)
+        what = "new level" if index is None else f"level {index + 1}"
+
+        def sound_entered(text: str | None) -> None:
+            if text is None:
+                return
+            name = text.strip()
+            sound = name if (folder is not None and (folder / name).is_file()) or (
+                level is not None and name == level.sound) else str(self._sound_file(name))
+
+            def velocities_entered(vtext: str | None) -> None:
+                if vtext is None:
+                    return
+                vmin, vmax = parse_velocities(vtext)
+                if index is None:
+                    self.app.apply(AddLevel(hid, DynamicLevel(sound, vmin, vmax)))
+                else:
+                    self.app.apply(EditLevel(hid, index, {"sound": sound, "vmin": vmin,
+                                                          "vmax": vmax}))
+
+            self.app.push_screen(TextScreen(
+                f"{hid} {what}: velocities VMIN VMAX (1..128) for {Path(sound).name}",
+                "1 50", f"{like.vmin} {like.vmax}" if like else "1 128",
+                check=velocities_problem), velocities_entered)
+
+        self.app.push_screen(PathScreen(
+            f"{hid} {what}: its sound (a .wav in {folder.name + '/' if folder else 'a folder'}"
+            " or any path)", like.sound if like else "", check=sound_problem,
+            placeholder="snare-head-1.wav", base=folder), sound_entered)
+
+    def _sound_file(self, name: str) -> Path:
+        p = Path(name).expanduser()
+        if p.is_absolute():
+            return p
+        folder = self.app.doc.kit.sounds_dir
+        return (folder / p) if folder is not None and (folder / p).is_file() else p.resolve()
 
     def action_force(self) -> None:
         """The hitpoint's force: the gain, in %, of every stroke on it (100 = as recorded)."""
@@ -254,6 +356,50 @@ class KitTree(Tree[str]):
 
 def _level_text(level: DynamicLevel) -> str:
     return f"{level.sound}  {level.vmin}..{level.vmax}"
+
+
+HITPOINT_KINDS = ("tip", "shoulder", "left-foot", "right-foot")
+
+
+def parse_hitpoint_change(h: Hitpoint, text: str) -> dict:
+    """``"x 5"`` -> the position with x = 5 cm; ``"kind shoulder"``; ``"name rim"``."""
+    words = text.replace("=", " ").split()
+    if len(words) != 2:
+        raise ValueError(f"{text.strip()!r}: write x 5, kind shoulder or name rim")
+    what, value = words[0].lower(), words[1]
+    if what in ("x", "y", "z"):
+        try:
+            cm = float(value)
+        except ValueError:
+            raise ValueError(f"{value!r} is not a number of cm") from None
+        if not math.isfinite(cm) or abs(cm) > 200:
+            raise ValueError(f"{value} cm: a hitpoint lies within 2 m of its part")
+        pos = list(h.position)
+        pos["xyz".index(what)] = cm / 100.0
+        return {"position": tuple(pos)}
+    if what == "kind":
+        if value not in HITPOINT_KINDS:
+            raise ValueError(f"{value!r}: a kind is {', '.join(HITPOINT_KINDS)}")
+        return {"kind": value}
+    if what == "name":
+        if not value.replace("-", "").replace("_", "").isalnum():
+            raise ValueError(f"{value!r}: a name is letters, digits, - and _")
+        return {"name": value}
+    raise ValueError(f"{what!r}: change x, y, z, kind or name")
+
+
+def parse_velocities(text: str) -> tuple[int, int]:
+    """``"1 50"`` -> (1, 50): a level's velocity range (the kit's rules check the rest)."""
+    words = text.replace("..", " ").split()
+    if len(words) != 2:
+        raise ValueError(f"{text.strip()!r}: two velocities, e.g. 1 50")
+    try:
+        lo, hi = int(words[0]), int(words[1])
+    except ValueError:
+        raise ValueError(f"{text.strip()}: the velocities are whole numbers 1..128") from None
+    if not 1 <= lo <= hi <= 128:
+        raise ValueError(f"{lo} {hi}: velocities 1..128, the first not above the second")
+    return lo, hi
 
 
 def parse_level(text: str) -> tuple[str, int, int]:

@@ -140,13 +140,14 @@ class PathScreen(TextScreen):
     match is filled in, several fill their common start and are listed under the line."""
 
     def __init__(self, title: str, value: str = "", check: Check | None = None,
-                 placeholder: str = "folder/NAME.toml") -> None:
+                 placeholder: str = "folder/NAME.toml", base: Path | None = None) -> None:
         super().__init__(f"{title}   (Tab completes)", placeholder, value, check)
+        self.base = base  # relative names complete from here (default: the working folder)
 
     def complete(self) -> None:
         inp = self.input
         text = inp.value
-        done, matches = complete_path(text)
+        done, matches = complete_path(text, self.base)
         if done != text:
             inp.value = done
             inp.cursor_position = len(done)
@@ -159,13 +160,16 @@ class PathScreen(TextScreen):
             hint.update("")
 
 
-def complete_path(text: str) -> tuple[str, list[str]]:
+def complete_path(text: str, base: Path | None = None) -> tuple[str, list[str]]:
     """``text`` completed as far as the files on disk allow, and the names that match
-    (folders with a trailing /). ``~`` is understood; the text keeps the user's spelling."""
+    (folders with a trailing /). ``~`` is understood; the text keeps the user's spelling;
+    a relative name is looked up from ``base`` (default: the working folder)."""
     head, _, stem = text.rpartition("/")
     folder = Path(os.path.expanduser(head + "/" if head or text.startswith("/") else "."))
     if text.startswith("/") and not head:
         folder = Path("/")
+    if base is not None and not folder.is_absolute():
+        folder = Path(base) / folder
     try:
         names = sorted(e.name + ("/" if e.is_dir() else "") for e in os.scandir(folder)
                        if e.name.startswith(stem) and (stem.startswith(".") or

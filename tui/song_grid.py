@@ -121,7 +121,7 @@ def _meter_label(meter: Meter) -> str:
 
 class SongGrid(Widget, can_focus=True):
     DEFAULT_CSS = """
-    SongGrid { height: auto; width: 1fr; padding: 0 1; }
+    SongGrid { height: auto; width: auto; min-width: 100%; padding: 0 1; }
     SongGrid:focus { background: $boost; }
     """
     BINDINGS: ClassVar[list] = [
@@ -281,7 +281,20 @@ class SongGrid(Widget, can_focus=True):
         self.clamp()
         self._hid = self.cursor_hid()
         self.refresh(layout=True)
+        self.call_after_refresh(self._show_cursor)
         self.app.cursor_moved()
+
+    def _show_cursor(self) -> None:
+        """Scroll the editor (a small terminal) so the cursor's cell stays in sight."""
+        parent = self.parent
+        if parent is None or not hasattr(parent, "scroll_to_region"):
+            return
+        cols = self._columns(self.doc.song.blocks[self.block].length)
+        x = 1 + self._label_width() + 3 + cols[min(self.step, len(cols) - 1)]
+        y = 2 + self.row
+        at = self.virtual_region
+        parent.scroll_to_region(Region(at.x + max(0, x - 4), at.y + max(0, y - 1), 9, 3),
+                                animate=False, immediate=True)
 
     def action_cursor(self, drow: int, dstep: int) -> None:
         self.anchor = None
@@ -711,6 +724,10 @@ class SongGrid(Widget, can_focus=True):
     # ---- drawing ------------------------------------------------------------------------
     def get_content_height(self, container, viewport, width: int) -> int:
         return len(self.hids()) + 7
+
+    def get_content_width(self, container, viewport) -> int:
+        cols = self._columns(self.doc.song.blocks[self.block].length)
+        return self._label_width() + 3 + (cols[-1] + 1 if cols else 0)
 
     def render(self) -> Text:
         self.clamp()

@@ -174,3 +174,48 @@ async def test_hand_grace_and_hihat_on_a_note(rock):
         grid = app.grid.render().plain.splitlines()
         assert next(x for x in grid if x.startswith("snare/head")).split()[1].startswith("d")
         assert "+" in next(x for x in grid if x.startswith("hihat/bow"))
+
+
+async def test_a_paradiddle_with_set_sticking_is_played_as_written(rock, tmp_path,
+                                                                    monkeypatch):
+    """RLRR LRLL cannot be inferred from the notes alone: set by hand in the grid, saved,
+    and the drummer's limbs (the timeline) follow it."""
+    from tests.tui.conftest import wait_until
+
+    monkeypatch.chdir(tmp_path)
+    kit, _ = rock
+    app = make_app(kit, _blank(kit))
+    sticking = "RLRRLRLLRLRRLRLL"
+    async with app.run_test(size=SIZE) as pilot:
+        await _go(pilot, app, "snare/head", 0)
+        await pilot.press("3", "f")  # medium sixteenths: every 2 steps
+        await answer(pilot, "2")
+        for i, hand in enumerate(sticking):
+            await _go(pilot, app, "snare/head", 2 * i)
+            await pilot.press(hand)
+        notes = app.doc.song.blocks[0].notes
+        assert "".join(notes[("snare/head", 2 * i)].hand for i in range(16)) == sticking
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+        limbs = {s.step: s.limb for s in app.strokes if s.hitpoint == "snare/head"}
+        assert "".join(limbs[2 * i][0] for i in range(16)) == sticking
+        # Set hands are drawn as set (underlined, on their own field) in the hand rows.
+        assert app.grid.sticking.set_steps == {(h, 2 * i) for i, h in enumerate(sticking)}
+        await pilot.press("f12")
+        await answer(pilot, "paradiddle")
+    strokes = [s for s in _timeline(tmp_path / "paradiddle.toml")
+               if s["hitpoint"] == "snare/head"]
+    assert "".join(s["limb"][0] for s in strokes) == sticking
+    assert all(s["set"] for s in strokes)
+
+
+def _timeline(path):
+    """``drumtutor timeline PATH --json``, as a user runs it."""
+    import json
+    import subprocess
+    import sys
+
+    from tests.tui.conftest import ROOT
+
+    out = subprocess.run([sys.executable, "-m", "core.cli", "timeline", str(path), "--json"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120, check=True)
+    return json.loads(out.stdout)["strokes"]

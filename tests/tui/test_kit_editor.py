@@ -93,13 +93,14 @@ async def test_move_rotate_priority_remove_mirror(rock):
         await _select(pilot, app, "tom1")
         kit = app.doc.kit
         spec = kit.part("tom1").spec
-        axis, key = next((a, k) for a, k in (("x", "a"), ("z", "w"), ("y", "e")) if a in spec.move)
+        axis, key, fine = next((a, k, f) for a, k, f in (("x", "shift+left", "A"), ("z", "w", "W"),
+                                                          ("y", "e", "E")) if a in spec.move)
         i = "xyz".index(axis)
         p0 = kit.part("tom1").position[i]
         await pilot.press(key)
         p1 = app.doc.kit.part("tom1").position[i]
         assert p1 != p0, app.message
-        await pilot.press(key.upper())  # the fine step is smaller
+        await pilot.press(fine)  # the fine step is smaller
         p2 = app.doc.kit.part("tom1").position[i]
         assert 0 < abs(p2 - p1) < abs(p1 - p0)
         pri = app.doc.kit.part("tom1").priority
@@ -137,7 +138,7 @@ async def test_refused_kit_edit_shows_reason(rock):
         # The hi-hat moves only up and down: a sideways move is refused with the reason.
         await _select(pilot, app, "hihat")
         x = app.doc.kit.part("hihat").position
-        await pilot.press("a")
+        await pilot.press("shift+left")
         assert app.doc.revision == rev and app.doc.kit.part("hihat").position == x
         assert "cannot move along x" in app.message
 

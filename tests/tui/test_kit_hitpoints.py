@@ -70,18 +70,21 @@ async def test_levels_and_force_of_a_hitpoint(rock):
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("f2")
         (s1, _, _), (s2, _, _), (s3, _, hi3) = _levels(app, hid)
-        # On a part (not a leaf) there are no levels to edit.
+        # On a part (not a leaf) l unfolds or steps in (hjkl in the tree), no edit.
         rev = app.doc.revision
         await pilot.press("l")
-        assert app.doc.revision == rev and "select a hitpoint" in app.message
+        assert app.doc.revision == rev and app.kit_editor.tree.cursor_line == 1
         await _select_leaf(pilot, app, hid)
         assert "dynamic levels:" in str(app.query_one("#part-info").render())
         # The list: each level as "sound  vmin..vmax", then "add a level".
         await pilot.press("l")
         labels = await _choose(pilot, app, 0)
         assert labels == [f"{s}  {a}..{b}" for s, a, b in _levels(app, hid)] + ["add a level"]
-        assert await _choose(pilot, app, 0) == ["edit: SOUND VMIN VMAX", "remove"]
-        await _type(pilot, "end", "backspace", "backspace", "40")  # edits "s1 1 50"
+        assert await _choose(pilot, app, 0) == ["edit: its sound, then its velocities",
+                                                "remove"]
+        assert app.screen.input.value == s1  # the sound (a file prompt), kept
+        await _type(pilot)
+        await _type(pilot, "end", "backspace", "backspace", "40")  # edits "1 50"
         assert _levels(app, hid)[0] == (s1, 1, 40), app.message
         assert app.kit_editor.tree.selected_hitpoint() == hid  # the cursor stays on the leaf
         # Remove the middle one; add one back.
@@ -91,15 +94,21 @@ async def test_levels_and_force_of_a_hitpoint(rock):
         assert [x[0] for x in _levels(app, hid)] == [s1, s3]
         await pilot.press("l")
         await _choose(pilot, app, -1)
-        await _type(pilot, f"{s2} 41 95")  # over the suggested text
+        await _type(pilot, s2)  # over the suggested sound
+        await _type(pilot, "41 95")
         assert _levels(app, hid) == [(s1, 1, 40), (s2, 41, 95), (s3, 96, hi3)], app.message
         # Refused: a sound the kit's folder lacks (the suggested "s3 96 128" as "xs3 96 128").
         rev = app.doc.revision
         await pilot.press("l")
         await _choose(pilot, app, -1)
         await _type(pilot, "home", "x")
-        assert app.doc.revision == rev and "not found" in app.message, app.message
-        assert app.query_one("#status").has_class("error")
+        assert app.doc.revision == rev and "no such sound file" in app.screen.problem
+        assert app.screen.input.value == "x" + s3  # kept as typed, to fix
+        # Tab completes a sound's name from the kit's sounds folder.
+        app.screen.input.value = s3[:-4]
+        await pilot.press("tab")
+        assert app.screen.input.value == s3
+        await pilot.press("escape")
         # Escape at the list leaves everything as it was.
         await pilot.press("l")
         await pilot.pause()
