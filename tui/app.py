@@ -36,7 +36,7 @@ from tui.song_grid import SongGrid
 from tui.view_pane import ViewPane
 
 PLAY_FPS = 24
-NARROW_BELOW = 110  # columns: below this the view is toggled in, not beside the editor
+NARROW_BELOW = 100  # columns: below this the view is toggled in, not beside the editor
 SHORT_BELOW = 36  # rows: below this the key list lives only in the ? screen
 _install_partial_update()  # partial screen updates cropped to what changed
 CAMERAS = ("front", "drummer", "left", "right", "top")
