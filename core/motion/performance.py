@@ -11,6 +11,7 @@ from core.hanim import drummer as D
 from core.kit.model import Kit
 from core.motion import clearance, drums
 from core.motion.arms import ArmPlanner, ArmTrack, build_arm_track
+from core.motion.collide import forward_many
 from core.motion.head import HEAD_CLOCK, head_angles
 from core.motion.legs import build_foot_track
 from core.motion.pedals import pedal_transforms
@@ -75,12 +76,11 @@ class Performance:
 
     def _head_track(self) -> np.ndarray:
         times = np.arange(0.0, self.length + HEAD_CLOCK, HEAD_CLOCK)
-        body = self._body_angles(times)
-        mids = np.empty((len(times), 3))
-        for i, a in enumerate(body):
-            _, tr = self.rig.stick(a, "RH")
-            _, tl = self.rig.stick(a, "LH")
-            mids[i] = 0.5 * (tr + tl)
+        pos, rot = forward_many(self.rig, self._body_angles(times))  # one compiled loop
+        mids = np.zeros((len(times), 3))
+        for side in HANDS:  # the head looks between the two stick tips
+            j, off = self.rig.skel.site(f"{SIDE_PREFIX[side]}_stick_tip")
+            mids += 0.5 * (pos[:, j] + rot[:, j] @ off)
         eye = self.rig.joint_world(self.rig.seated, D.HEAD)
         sk = self.rig.skel
         neck, skull = self.rig.head_joints
