@@ -154,6 +154,18 @@ def arm_methods_bench() -> None:
 CHECK_RUNS = int(os.environ.get("BENCH_CHECK_RUNS", "7"))
 
 
+def best_cpu(f, n=3):
+    """(least CPU seconds of n calls, the result): CPU time is what a shared machine's
+    load disturbs least."""
+    out = None
+    for _ in range(n):
+        t = time.process_time()
+        r = f()
+        dt = time.process_time() - t
+        out = (dt, r) if out is None or dt < out[0] else out
+    return out
+
+
 def check_motion_bench() -> None:
     """``drumtutor check-motion SONG --json`` as a user runs it: a fresh process each time
     (imports, the rig at the kit, the performance, every frame through the collision model,
@@ -168,30 +180,50 @@ def check_motion_bench() -> None:
         path = Path(tmp) / "rock-3min.toml"
         save_song(long, path, kit)
         cmd = [sys.executable, "-m", "core.cli", "check-motion", str(path), "--json"]
+        # numba probes for BLAS by importing scipy when it is there (0.2 s); drumtutor does
+        # not depend on scipy, but ikpy (this bench's extra) brings it: measure both ways.
+        hide = Path(tmp) / "no-scipy"
+        (hide / "scipy").mkdir(parents=True)
+        (hide / "scipy" / "__init__.py").write_text(
+            'raise ImportError("hidden: drumtutor does not depend on scipy")\n')
+        path_env = os.pathsep.join(filter(None, [str(hide), os.environ.get("PYTHONPATH")]))
+        envs = {"as installed by drumtutor (no scipy)": dict(os.environ, PYTHONPATH=path_env)}
+        try:
+            import scipy  # noqa: F401
+            envs["with scipy installed (numba imports it)"] = dict(os.environ)
+        except ImportError:
+            pass
         subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, check=True)  # warm the cache
-        walls, cpus = [], []
+        results = {}
         for _ in range(CHECK_RUNS):
-            r0 = os.times()
-            t0 = time.perf_counter()
-            subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, check=True)
-            walls.append(time.perf_counter() - t0)
-            r1 = os.times()
-            cpus.append((r1.children_user - r0.children_user)
-                        + (r1.children_system - r0.children_system))
+            for label, env in envs.items():  # interleaved, so load spikes hit both alike
+                r0 = os.times()
+                t0 = time.perf_counter()
+                subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, check=True)
+                wall = time.perf_counter() - t0
+                r1 = os.times()
+                cpu = (r1.children_user - r0.children_user) + (r1.children_system
+                                                                - r0.children_system)
+                results.setdefault(label, []).append((wall, cpu))
         song3, kit3 = load_song(path)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     rig = DrummerRig.for_kit(kit3)
-    t_rig = time.perf_counter() - t0
-    t_build, perf = best(lambda: Performance.build(kit3, song3, rig=rig))
-    t_sweep, sw = best(lambda: sweep(perf))
-    t_check, (checks, summary) = best(lambda: check_performance(perf))
-    t_json, _ = best(lambda: __import__("json").dumps(to_json(checks, summary), indent=1))
+    t_rig = time.process_time() - t0
+    t_build, perf = best_cpu(lambda: Performance.build(kit3, song3, rig=rig))
+    t_sweep, sw = best_cpu(lambda: sweep(perf))
+    t_check, (checks, summary) = best_cpu(lambda: check_performance(perf))
+    t_json, _ = best_cpu(lambda: __import__("json").dumps(to_json(checks, summary), indent=1))
     print(f"check-motion, whole process: rock beat x{loops} = {perf.length:.0f} s, "
           f"{len(perf.strokes)} strokes, {summary['frames']} frames at {CHECK_FPS:g} fps, "
           f"{len(sw.model.pairs)} pairs of shapes")
-    print(f"  median of {CHECK_RUNS} runs: {statistics.median(walls):.2f} s wall "
-          f"(best {min(walls):.2f} s), {statistics.median(cpus):.2f} s CPU")
-    print("  inside one process (best of 3):")
+    for label, runs in results.items():
+        walls = [w for w, _ in runs]
+        cpus = [c for _, c in runs]
+        print(f"  {label}: median of {CHECK_RUNS} runs {statistics.median(walls):.2f} s wall "
+              f"(best {min(walls):.2f} s), {statistics.median(cpus):.2f} s CPU "
+              f"(best {min(cpus):.2f} s)")
+    print("  inside one process, CPU time (best of 3; the set-up's first call includes "
+          "numba's first dispatch):")
     print(f"    drummer set up at the kit:                {t_rig * 1000:7.1f} ms")
     print(f"    performance (plan, key poses, clearance): {t_build * 1000:7.1f} ms")
     print(f"    every frame through the collision model:  {t_sweep * 1000:7.1f} ms")
