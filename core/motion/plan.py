@@ -66,7 +66,8 @@ def planned_strokes(kit: Kit, song: Song, tempo: float | None = None, block: int
     if isinstance(reach, str):
         if reach != AUTO:
             raise ValueError(f"reach must be a table, {AUTO!r} or None, not {reach!r}")
-        reach = reach_table(kit, figure)
+        # The thesis planner does not look at reach: no drummer to seat for it.
+        reach = None if name == "thesis" else reach_table(kit, figure)
     base = plan_tempo(song)
     ss = strokes(kit, song, tempo, block, loops)
     if abs(tempo - base) < 1e-9:

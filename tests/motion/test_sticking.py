@@ -389,3 +389,23 @@ def test_random_songs_keep_every_set_hand(default_kit):
                 for s in planned_strokes(default_kit, song, tempo, planner=planner):
                     if s.kind in ("tip", "shoulder"):
                         assert s.limb in ("RH", "LH") and s.limb == (s.set_hand or s.limb)
+
+
+def test_the_mirrored_kit_from_the_command_line_kicks_with_the_left_foot(tmp_path):
+    # As issue 9 found it: `drumtutor mirror kits/default.toml`, then the rock beat's
+    # timeline on it. The single kick pedal is the left foot's; the right foot (on the
+    # hi-hat pedal) never takes a kick.
+    def cli(*args):
+        r = subprocess.run([sys.executable, "-m", "core.cli", *map(str, args)], cwd=ROOT,
+                           capture_output=True, text=True, timeout=120, check=False)
+        assert r.returncode == 0, r.stderr
+        return r.stdout
+
+    lefty = tmp_path / "lefty.toml"
+    cli("mirror", ROOT / "kits" / "default.toml", "-o", lefty)
+    song, _ = load_song(ROOT / "songs" / "rock-beat.toml")
+    save_song(song, tmp_path / "rock.toml", load_kit(lefty))
+    doc = json.loads(cli("timeline", tmp_path / "rock.toml", "--json"))["strokes"]
+    kicks = [s for s in doc if s["hitpoint"] == "kick/pedal"]
+    assert 20 in {s["step"] for s in kicks}
+    assert {s["limb"] for s in kicks} == {"LF"}
