@@ -177,3 +177,40 @@ def test_the_thigh_through_the_snare_is_measured_as_it_is():
         got = pen[model.pair_index(f"{side}_thigh ~ snare/shell")]
         assert got == pytest.approx(expected, abs=1e-3)
         assert got > 0.05  # today: the thighs are 8 cm inside the shell (issue 9 item 2)
+
+
+def _swap_sides(name: str) -> str:
+    def one(part: str) -> str:
+        if part[:2] in ("r_", "l_"):
+            return {"r_": "l_", "l_": "r_"}[part[:2]] + part[2:]
+        for a, b in (("torso_l", "torso_r"), ("torso_r", "torso_l")):
+            if part.startswith(a):
+                return b + part[len(a):]
+        return part
+    a, b = name.split(" ~ ")
+    return f"{one(a)} ~ {one(b)}"
+
+
+def test_the_mirrored_kit_gives_the_mirrored_figures():
+    """At rest on the left-handed mirror of the kit every pair measures what its mirror
+    image measures on the default kit: the model's sides are the drummer's."""
+    from core.kit.ops import mirror_kit
+
+    kit, rig, model = default_setup()
+    lefty = mirror_kit(kit)
+    rig_l = DrummerRig.for_kit(lefty)
+    model_l = C.CollisionModel.build(rig_l, lefty)
+    pen = model.penetrations(rig.seated[None])[0]
+    pen_l = model_l.penetrations(rig_l.seated[None])[0]
+    got = dict(zip(model_l.pair_names, pen_l))
+    compared = 0
+    for name, v in zip(model.pair_names, pen):
+        if v <= -0.02 or "/leg" in name:
+            continue  # well clear; tripods are drawn the same way round on either kit
+        other = _swap_sides(name)
+        a, b = other.split(" ~ ")
+        mirrored = got.get(other, got.get(f"{b} ~ {a}"))
+        assert mirrored is not None, other
+        assert mirrored == pytest.approx(v, abs=0.002), (name, v, other, mirrored)
+        compared += 1
+    assert compared > 10
