@@ -1,9 +1,16 @@
 """Motion benchmarks: the whole timeline of a 3-minute song with every pose at 48 frames/s,
 the per-frame pose time, and the measurement behind the arm method (key poses solved from
-rest and eased, against per-frame IK solved from rest or warm-started)."""
+rest and eased, against per-frame IK solved from rest or warm-started); and whole-process
+``drumtutor check-motion`` on a 3-minute song with the collision model at every frame, as
+the median of several runs, with where its time goes."""
 from __future__ import annotations
 
+import copy
+import os
+import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -14,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from core.motion.performance import Performance
 from core.motion.rig import SIDE_PREFIX, DrummerRig
-from core.song.files import load_song
+from core.song.files import load_song, save_song
 
 FPS = 48
 
@@ -144,7 +151,90 @@ def arm_methods_bench() -> None:
         report(name, poses, t)
 
 
+CHECK_RUNS = int(os.environ.get("BENCH_CHECK_RUNS", "7"))
+
+
+def best_cpu(f, n=3):
+    """(least CPU seconds of n calls, the result): CPU time is what a shared machine's
+    load disturbs least."""
+    out = None
+    for _ in range(n):
+        t = time.process_time()
+        r = f()
+        dt = time.process_time() - t
+        out = (dt, r) if out is None or dt < out[0] else out
+    return out
+
+
+def check_motion_bench() -> None:
+    """``drumtutor check-motion SONG --json`` as a user runs it: a fresh process each time
+    (imports, the rig at the kit, the performance, every frame through the collision model,
+    the JSON), numba's cache warm; then the same steps timed inside one process."""
+    from core.motion.check import CHECK_FPS, check_performance, sweep, to_json
+
+    song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
+    loops = int(np.ceil(180.0 / song.duration()))
+    long = copy.deepcopy(song)
+    long.blocks = [copy.deepcopy(b) for _ in range(loops) for b in song.blocks]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rock-3min.toml"
+        save_song(long, path, kit)
+        cmd = [sys.executable, "-m", "core.cli", "check-motion", str(path), "--json"]
+        # numba probes for BLAS by importing scipy when it is there (0.2 s); drumtutor does
+        # not depend on scipy, but ikpy (this bench's extra) brings it: measure both ways.
+        hide = Path(tmp) / "no-scipy"
+        (hide / "scipy").mkdir(parents=True)
+        (hide / "scipy" / "__init__.py").write_text(
+            'raise ImportError("hidden: drumtutor does not depend on scipy")\n')
+        path_env = os.pathsep.join(filter(None, [str(hide), os.environ.get("PYTHONPATH")]))
+        envs = {"as installed by drumtutor (no scipy)": dict(os.environ, PYTHONPATH=path_env)}
+        try:
+            import scipy  # noqa: F401
+            envs["with scipy installed (numba imports it)"] = dict(os.environ)
+        except ImportError:
+            pass
+        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, check=True)  # warm the cache
+        results = {}
+        for _ in range(CHECK_RUNS):
+            for label, env in envs.items():  # interleaved, so load spikes hit both alike
+                r0 = os.times()
+                t0 = time.perf_counter()
+                subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, check=True)
+                wall = time.perf_counter() - t0
+                r1 = os.times()
+                cpu = (r1.children_user - r0.children_user) + (r1.children_system
+                                                                - r0.children_system)
+                results.setdefault(label, []).append((wall, cpu))
+        song3, kit3 = load_song(path)
+    t0 = time.process_time()
+    rig = DrummerRig.for_kit(kit3)
+    t_rig = time.process_time() - t0
+    t_build, perf = best_cpu(lambda: Performance.build(kit3, song3, rig=rig))
+    t_sweep, sw = best_cpu(lambda: sweep(perf))
+    t_check, (checks, summary) = best_cpu(lambda: check_performance(perf))
+    t_json, _ = best_cpu(lambda: __import__("json").dumps(to_json(checks, summary), indent=1))
+    print(f"check-motion, whole process: rock beat x{loops} = {perf.length:.0f} s, "
+          f"{len(perf.strokes)} strokes, {summary['frames']} frames at {CHECK_FPS:g} fps, "
+          f"{len(sw.model.pairs)} pairs of shapes")
+    for label, runs in results.items():
+        walls = [w for w, _ in runs]
+        cpus = [c for _, c in runs]
+        print(f"  {label}: median of {CHECK_RUNS} runs {statistics.median(walls):.2f} s wall "
+              f"(best {min(walls):.2f} s), {statistics.median(cpus):.2f} s CPU "
+              f"(best {min(cpus):.2f} s)")
+    print("  inside one process, CPU time (best of 3; the set-up's first call includes "
+          "numba's first dispatch):")
+    print(f"    drummer set up at the kit:                {t_rig * 1000:7.1f} ms")
+    print(f"    performance (plan, key poses, clearance): {t_build * 1000:7.1f} ms")
+    print(f"    every frame through the collision model:  {t_sweep * 1000:7.1f} ms")
+    print(f"    check_performance (sweep + every figure): {t_check * 1000:7.1f} ms")
+    print(f"    JSON out:                                 {t_json * 1000:7.1f} ms")
+    print("    (the rest of a run: Python, numpy and numba imports and the song file)")
+
+
 if __name__ == "__main__":
+    check_motion_bench()
+    print()
     timeline_bench()
     print()
     plan_bench()
