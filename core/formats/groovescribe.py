@@ -268,9 +268,11 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
         for (hid, step), n in b.notes.items():
             notes.append((bi * bar_ticks + step * 3 + n.offset, hid, n, bi))
         start += b.length
-    ticks = {t % bar_ticks for t, *_ in notes}
-    div = next((d for d in DIVISIONS if all(t % div_ticks(d, meter) == 0 for t in ticks)
-                and notes_per_measure(d, meter) == int(notes_per_measure(d, meter))), 48)
+    # The division that holds every note, the coarsest such; when none does (1/32 steps
+    # and triplets in one song), the one that holds the most, the rest listed.
+    places = [t % bar_ticks for t, *_ in notes]
+    fits = [d for d in DIVISIONS if notes_per_measure(d, meter) == int(notes_per_measure(d, meter))]
+    div = min(fits, key=lambda d: (sum(1 for t in places if t % div_ticks(d, meter)), d))
     unit = int(div_ticks(div, meter))
     per = int(notes_per_measure(div, meter))
     measures = max(1, len(song.blocks))

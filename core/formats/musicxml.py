@@ -36,7 +36,7 @@ RACK_TOM_PLACES = (("E", 5), ("D", 5), ("B", 4), ("A", 4))
 FLOOR_TOM_PLACES = (("A", 4), ("G", 4), ("F", 4))
 STRAIGHT = {3: "32nd", 6: "16th", 9: ("16th", 1), 12: "eighth", 18: ("eighth", 1),
             24: "quarter", 36: ("quarter", 1), 48: "half", 72: ("half", 1), 96: "whole"}
-TUPLET_TYPES = {8: "eighth", 4: "16th", 2: "32nd"}  # one triplet slot, in ticks
+TUPLET_TYPES = {8: "eighth", 4: "16th", 2: "32nd", 1: "64th"}  # one triplet slot, in ticks
 
 
 def _sub(parent, tag: str, text=None, **attrs):
@@ -91,10 +91,10 @@ def _grid(positions: list[int], length: int) -> tuple[int, bool]:
     for unit in (length, 24, 12, 6, 3):
         if unit <= length and length % unit == 0 and g % unit == 0 and unit in STRAIGHT:
             return unit, False
-    for unit in (8, 4, 2):
+    for unit in (8, 4, 2, 1):  # a beat mixing 1/32 steps and thirds: 1/64 triplets
         if length == 24 and g % unit == 0:
             return unit, True
-    return 3, False  # cannot happen on our grid: a tick is a third of a 1/32 step
+    return 3, False  # cannot happen: thirds exist only where the beat is a quarter
 
 
 def write(song: Song, kit, path: str | Path, stickings: str = "planned") -> list[str]:

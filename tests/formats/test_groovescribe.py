@@ -144,3 +144,14 @@ def test_a_sticking_belongs_to_its_own_measure(default_kit):
     assert song.blocks[0] is not song.blocks[1]
     plain = groovescribe.read(url.replace("R-------", "--------"), default_kit)[0]
     assert plain.blocks[0] is plain.blocks[1]  # the same bar twice: one block, reused
+
+
+def test_no_division_holds_all_the_best_one_and_the_rest_listed(default_kit):
+    song = Song(title="mixed", tempo=70.0, blocks=[Block(32, notes={
+        ("snare/head", 0): Note(90), ("snare/head", 3): Note(90),  # a 1/32 off the beat
+        ("hihat/bow", 8): Note(90), ("hihat/bow", 11): Note(90, offset=-1),
+        ("hihat/bow", 13): Note(90, offset=1)})])  # triplets on beat 2
+    url, problems = groovescribe.write(song, default_kit)
+    assert "Div=12" in url and len(problems) == 1 and "snare/head at tick 9" in problems[0]
+    back, _ = groovescribe.read(url, default_kit)
+    assert len(flat(back)) == len(flat(song)) - 1

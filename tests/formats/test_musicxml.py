@@ -124,3 +124,15 @@ def test_demo_songs_parse_back_with_planned_stickings(name, tmp_path):
             if beam is not None and beam.text == "end":
                 assert t // 24 == open_at
             t += int(n.findtext("duration"))
+
+
+def test_a_beat_mixing_32nds_and_thirds(default_kit, tmp_path):
+    """Step 1 (a 1/32) and step 2 + 1/3 in one beat: the beat becomes 1/64 triplets, every
+    note still at its time."""
+    song = Song(title="mixed", tempo=70.0, blocks=[Block(32, notes={
+        ("snare/head", 0): Note(100), ("snare/head", 1): Note(60),
+        ("tom1/head", 2): Note(70, offset=1), ("kick/pedal", 5): Note(90)})])
+    out = tmp_path / "m.musicxml"
+    assert musicxml.write(song, default_kit, out, stickings="none") == []
+    got, _, _ = parsed(out)
+    assert got == expected(song)
