@@ -1,6 +1,7 @@
 """Errors shown to the user as one line: ``FILE: where: message``."""
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,7 +17,36 @@ class DrumtutorError(Exception):
 
     def __str__(self) -> str:
         parts = [p for p in (self.file, self.where) if p]
-        return ": ".join([*parts, self.message])
+        return one_line(": ".join([*parts, self.message]))
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f\u2028\u2029]")
+
+
+def one_line(text: str) -> str:
+    """``text`` with newlines and other control characters escaped (``\\n``, ``\\x1b``): an
+    error is one line whatever the user's data holds, and cannot drive the terminal."""
+    def esc(m: re.Match) -> str:
+        c = m.group()
+        return {"\n": "\\n", "\r": "\\r", "\t": "\\t"}.get(c) or f"\\x{ord(c):02x}" \
+            if ord(c) < 0x100 else f"\\u{ord(c):04x}"
+    return _CONTROL.sub(esc, text)
+
+
+def from_exception(exc: BaseException, file=None, where: str | None = None,
+                   kind: "type[DrumtutorError] | None" = None) -> "DrumtutorError":
+    """Any exception as the project's error type (for readers that call other libraries:
+    MIDI, XML, sound decoders). An ``OSError`` says its reason; anything else its text."""
+    kind = kind or DrumtutorError
+    if isinstance(exc, DrumtutorError):
+        return exc
+    if isinstance(exc, OSError):
+        reason = exc.strerror or str(exc)
+        return kind(f"cannot read: {reason}", file or exc.filename, where)
+    if isinstance(exc, MemoryError):
+        return kind("too large to read (out of memory)", file, where)
+    text = str(exc) or type(exc).__name__
+    return kind(text, file, where)
 
 
 class KitError(DrumtutorError):

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from core.errors import DrumtutorError, Problems
+from core.limits import MAX_TOML_BYTES, read_capped
 
 _TOML_POS = re.compile(r"^(?P<msg>.*?)\s*\(at line (?P<line>\d+), column (?P<col>\d+)\)$")
 _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
@@ -22,11 +23,13 @@ _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
 def load_toml(path: Path, kind: type[DrumtutorError]) -> dict:
     """Parses a TOML file; a syntax error becomes ``FILE: line L, column C: message``."""
     try:
-        raw = Path(path).read_bytes()
+        raw = read_capped(Path(path), MAX_TOML_BYTES, kind)
     except FileNotFoundError:
         raise kind("file not found", path) from None
+    except IsADirectoryError:
+        raise kind("is a folder, not a file", path) from None
     except OSError as exc:
-        raise kind(f"cannot read: {exc.strerror}", path) from None
+        raise kind(f"cannot read: {exc.strerror or exc}", path) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -35,13 +38,20 @@ def load_toml(path: Path, kind: type[DrumtutorError]) -> dict:
         return tomllib.loads(text)
     except RecursionError:  # hostile nesting: tomllib recurses per level
         raise kind("invalid TOML: nested too deeply", path) from None
-    except tomllib.TOMLDecodeError as exc:
-        m = _TOML_POS.match(str(exc))
-        if m:
-            raise kind(
-                f"invalid TOML: {m['msg']}", path, f"line {m['line']}, column {m['col']}"
-            ) from None
-        raise kind(f"invalid TOML: {exc}", path) from None
+    except ValueError as exc:
+        if isinstance(exc, tomllib.TOMLDecodeError):
+            raise _syntax_error(exc, path, kind) from None
+        # Python refuses integers of more than 4300 digits (int_max_str_digits).
+        raise kind("invalid TOML: a number is too long", path) from None
+    except MemoryError:
+        raise kind("invalid TOML: too large to read", path) from None
+
+
+def _syntax_error(exc: tomllib.TOMLDecodeError, path, kind) -> DrumtutorError:
+    m = _TOML_POS.match(str(exc))
+    if m:
+        return kind(f"invalid TOML: {m['msg']}", path, f"line {m['line']}, column {m['col']}")
+    return kind(f"invalid TOML: {exc}", path)
 
 
 def key_path(base: str, key: str | int) -> str:
@@ -91,7 +101,7 @@ class Reader:
         v = self.get(table, key, where, int if integer else (int, float), None)
         if v is None:
             return default
-        if isinstance(v, float) and not math.isfinite(v):
+        if not _finite(v):
             self.error(key_path(where, key), "must be a finite number")
             return default
         if (lo is not None and v < lo) or (hi is not None and v > hi):
@@ -106,10 +116,22 @@ class Reader:
         if v is None:
             return default
         w = key_path(where, key)
-        if len(v) != n or not all(_is(c, (int, float)) and math.isfinite(c) for c in v):
+        if len(v) != n or not all(_finite(c) for c in v):
             self.error(w, f"must be a list of {n} numbers")
             return default
         return tuple(float(c) for c in v)
+
+
+def _finite(v) -> bool:
+    """A number that converts to a finite float (an integer of 400 digits does not)."""
+    if not _is(v, (int, float)):
+        return False
+    if isinstance(v, int):
+        return abs(v) <= _FLOAT_MAX_INT
+    return math.isfinite(v)
+
+
+_FLOAT_MAX_INT = 10**300
 
 
 def _is(v, types) -> bool:

@@ -87,7 +87,7 @@ class DrumtutorApp(App):
         self.doc = doc
         self.transport = transport
         self.graphics = graphics
-        self.untitled_path = untitled_path or paths.SONGS_DIR / "untitled.toml"
+        self.untitled_path = untitled_path or paths.untitled_song()
         self.mode = "song"
         self.message = ""
         self.strokes: list = []

@@ -18,12 +18,10 @@ def run(args) -> int:
 
     kit = load_kit(args.kit)
     out = mirror_kit(kit)
-    # The mirror keeps the original's sounds: resolve them from the original folder.
-    for ref in out.hitpoints():
-        for lv in ref.hitpoint.levels:
-            lv.sound = str(kit.sound_path(lv.sound))
     out.name = Path(args.output).stem if out.name == kit.name else out.name
-    for w in save_kit(out, args.output):
+    # The mirror keeps the original's sounds: they are copied from its sounds folder
+    # (confined to it) into the new kit's.
+    for w in save_kit(out, args.output, source_dir=kit.sounds_dir):
         print(f"warning: {w}", file=sys.stderr)
     print(f"wrote {args.output} (left-handed mirror of {kit.name})")
     return 0

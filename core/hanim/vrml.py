@@ -13,10 +13,11 @@ warnings).  Malformed input raises ``HanimError`` with ``where="line L, column C
 """
 from __future__ import annotations
 
-import gzip
 import math
+import os
 import re
 import sys
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -26,6 +27,7 @@ from urllib.parse import unquote
 
 import numpy as np
 
+from core import confine, limits
 from core.errors import HanimError
 from core.hanim.fieldtypes import ALL_TYPES, ARITY, FIELD_TYPES, HANIM_NODES, STANDARD_NODES
 
@@ -361,9 +363,12 @@ class _Parser:
                              start)
         if integer:
             try:
-                return int(val, 0) if "x" in val or "X" in val else int(val)
+                v = int(val, 0) if "x" in val or "X" in val else int(val)
             except ValueError:
                 raise self.error(f"expected an integer, found {val!r}", start) from None
+            if not _INT32_MIN <= v <= _INT32_MAX:  # SFInt32 / MFInt32 are 32-bit
+                raise self.error(f"integer {val[:20]!r} out of the 32-bit range", start)
+            return v
         f = float(int(val, 16)) if "x" in val or "X" in val else float(val)
         if not math.isfinite(f):
             raise self.error(f"number {val!r} out of range", start)
@@ -451,9 +456,11 @@ class _Parser:
                 try:
                     if integer:
                         values = np.array(words, dtype=np.int64)
+                        if values.size and (values.min() < _INT32_MIN or values.max() > _INT32_MAX):
+                            values = None  # the slow path names the bad number
                     else:
                         values = np.array(words, dtype=np.float64)
-                except ValueError:
+                except (ValueError, OverflowError):
                     values = None
                 if values is not None and not integer and not np.all(np.isfinite(values)):
                     values = None  # the slow path names the bad number
@@ -525,12 +532,40 @@ class _Parser:
                          f"{self.describe((kind, val, start, end))}", start)
 
 
+_INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
+
+
+def _gunzip(data: bytes, file: str, limit: int) -> bytes:
+    """gzip data decompressed, refused as soon as it would pass ``limit`` bytes (a small
+    file can expand to gigabytes)."""
+    out = bytearray()
+    while data:
+        d = zlib.decompressobj(wbits=31)
+        try:
+            while True:
+                chunk = d.decompress(data, limit + 1 - len(out))
+                out += chunk
+                if len(out) > limit:
+                    raise HanimError(f"too large once decompressed (over "
+                                     f"{limit // limits.MiB} MiB)", file)
+                data = d.unconsumed_tail
+                if d.eof or not data:
+                    break
+        except zlib.error as exc:
+            raise HanimError(f"broken gzip data: {exc}", file) from None
+        if not d.eof:
+            raise HanimError("broken gzip data: it ends too soon", file)
+        data = d.unused_data  # another gzip member may follow
+        if data[:2] != b"\x1f\x8b":
+            break
+    return bytes(out)
+
+
 def _decode(data: bytes, file: str) -> str:
     if data[:2] == b"\x1f\x8b":
-        try:
-            data = gzip.decompress(data)
-        except (OSError, EOFError) as exc:
-            raise HanimError(f"broken gzip data: {exc}", file) from None
+        data = _gunzip(data, file, limits.MAX_VRML_TEXT)
+    elif len(data) > limits.MAX_VRML_TEXT:
+        raise HanimError(f"file too large (over {limits.MAX_VRML_TEXT // limits.MiB} MiB)", file)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:
@@ -580,7 +615,7 @@ def _resolve_url(url: str, base: Path) -> Path | None:
 
 
 def load_vrml(path: str | Path, _stack: tuple[Path, ...] = (),
-              _cache: dict[Path, Scene] | None = None) -> Scene:
+              _cache: dict[Path, Scene] | None = None, _root: Path | None = None) -> Scene:
     """Read and parse a VRML97 file and, recursively, the files its Inline nodes name.
 
     Each resolved Inline node gets ``node.inline`` = the root nodes of its file.  Warnings
@@ -589,8 +624,14 @@ def load_vrml(path: str | Path, _stack: tuple[Path, ...] = (),
     path = Path(path)
     cache = {} if _cache is None else _cache
     file = str(path)
+    # Inline files lie in the folder of the file that was opened (links followed), so a
+    # humanoid cannot make the program read files elsewhere (docs/decisions/0011).
+    root = _root if _root is not None else Path(os.path.realpath(path.parent))
+    bad = confine.name_problem(file)
+    if bad:
+        raise HanimError(bad, file)
     try:
-        data = path.read_bytes()
+        data = limits.read_capped(path, limits.MAX_VRML_BYTES, HanimError)
     except FileNotFoundError:
         raise HanimError("file not found", file) from None
     except OSError as exc:
@@ -609,6 +650,12 @@ def load_vrml(path: str | Path, _stack: tuple[Path, ...] = (),
             if cand is None:
                 continue
             tried.append(str(url))
+            if confine.name_problem(str(cand)):
+                continue
+            if not confine.inside(cand, root):
+                raise HanimError(f"Inline file {url!r} lies outside the folder of "
+                                 f"{_stack[0].name if _stack else path.name} ({root})",
+                                 file, node.where)
             if cand.is_file():
                 target = cand
                 break
@@ -621,7 +668,10 @@ def load_vrml(path: str | Path, _stack: tuple[Path, ...] = (),
         if key in stack:
             raise HanimError(f"Inline cycle: {target.name} includes itself", file, node.where)
         if key not in cache:
-            cache[key] = load_vrml(target, stack, cache)
+            if len(cache) >= limits.MAX_INLINE_FILES:
+                raise HanimError(f"too many Inline files (at most {limits.MAX_INLINE_FILES})",
+                                 file, node.where)
+            cache[key] = load_vrml(target, stack, cache, root)
             scene.warnings.extend(cache[key].warnings)
         node.inline = cache[key].roots
     return scene

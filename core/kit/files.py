@@ -7,11 +7,19 @@ sounds the kit uses into its sounds folder, so a kit folder is self-contained.
 from __future__ import annotations
 
 import math
-import shutil
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from core.atomic import write_bytes_atomic, write_text_atomic
+from core import confine, limits
+from core.atomic import (
+    AtomicFile,
+    SaveError,
+    check_writable,
+    clean_stale_temps,
+    fsync_dir,
+    staging_dir,
+)
 from core.errors import DrumtutorError, FileProblems, KitError, Problems
 from core.kit import ops
 from core.kit.catalog import AXES, HITPOINT_KINDS
@@ -24,6 +32,26 @@ FORMAT_VERSION = 1
 class KitFileError(FileProblems, KitError):
     """A kit file with problems; ``problems`` holds every one."""
 
+    @property
+    def outside(self) -> list[OutsidePath]:
+        """The problems that are paths leading outside where they may lie."""
+        return [p for p in self.problems if isinstance(p, OutsidePath)]
+
+    @property
+    def only_outside(self) -> bool:
+        """Every problem is an outside path: accepting them would load the kit."""
+        return bool(self.problems) and len(self.outside) == len(self.problems)
+
+
+class OutsidePath(KitError):
+    """A path in a kit that leads outside the kit's sounds folder; ``path`` is its target."""
+
+    def __init__(self, message: str, file=None, where=None, path: Path | None = None,
+                 sound: str = ""):
+        super().__init__(message, file, where)
+        self.path = path
+        self.sound = sound
+
 
 @dataclass
 class KitLoad:
@@ -31,14 +59,19 @@ class KitLoad:
     warnings: list[DrumtutorError] = field(default_factory=list)
 
 
-def load_kit(path: str | Path) -> Kit:
-    return load_kit_report(path).kit
+def load_kit(path: str | Path, accept_outside: bool = False) -> Kit:
+    return load_kit_report(path, accept_outside).kit
 
 
-def load_kit_report(path: str | Path) -> KitLoad:
+def load_kit_report(path: str | Path, accept_outside: bool = False) -> KitLoad:
     """Loads and validates a kit; raises ``KitFileError`` listing every problem.
-    Missing sound files are warnings: the kit still loads."""
+    Missing sound files are warnings: the kit still loads. A sound outside the kit's sounds
+    folder (absolute, ``..``, a link leading out, not a regular file) is a problem
+    (``OutsidePath``), unless ``accept_outside`` (the user accepted the paths shown)."""
     path = Path(path)
+    bad_name = confine.name_problem(str(path))
+    if bad_name:
+        raise KitFileError([KitError(bad_name, path)])
     try:
         data = load_toml(path, KitError)
     except KitError as exc:
@@ -48,14 +81,45 @@ def load_kit_report(path: str | Path) -> KitLoad:
     if problems:
         raise KitFileError(problems.items)
     kit.path = path.resolve()
+    outside: list[OutsidePath] = []
+    accepted: set[str] = set()
+    folder_problem = _sounds_folder_problem(kit)
     for ref in kit.hitpoints():
         for i, lv in enumerate(ref.hitpoint.levels):
-            if not kit.sound_path(lv.sound).is_file():
-                problems.warn(
-                    f"{ref.id}: levels[{i}].sound",
-                    f"sound file {lv.sound!r} not found in {kit.sounds_dir}",
-                )
+            where = f"{ref.id}: levels[{i}].sound"
+            try:
+                if folder_problem:
+                    raise confine.Outside(folder_problem, Path(kit.sounds_dir).resolve())
+                found = confine.sound_file(kit.sounds_dir, lv.sound)
+            except confine.Outside as exc:
+                target = exc.path
+                if accept_outside and target is not None and _readable_file(target):
+                    accepted.add(lv.sound)
+                    problems.warn(where, f"{exc.message} (accepted)")
+                else:
+                    outside.append(OutsidePath(exc.message, str(path), where, target, lv.sound))
+                continue
+            if found is None:
+                problems.warn(where, f"sound file {lv.sound!r} not found in {kit.sounds_dir}")
+    if outside:
+        raise KitFileError(outside)
+    kit.accepted_outside = frozenset(accepted)
     return KitLoad(kit, problems.warnings)
+
+
+def _sounds_folder_problem(kit: Kit) -> str | None:
+    """The sounds folder itself may be a link, as long as it stays in the kit's folder."""
+    d = Path(kit.sounds_dir)
+    if d.is_symlink() and not confine.inside(d, d.parent):
+        return f"the sounds folder {d.name} is a link leading out of the kit's folder"
+    return None
+
+
+def _readable_file(p: Path) -> bool:
+    try:
+        return p.is_file()
+    except OSError:
+        return False
 
 
 def parse_kit(data: dict, problems: Problems) -> Kit:
@@ -78,6 +142,9 @@ def parse_kit(data: dict, problems: Problems) -> Kit:
         kit.throne_position = pos
         kit.throne_height = r.number(throne, "height", "throne", 0.35, 0.85, 0.55)
     parts = r.get(data, "parts", "", list, [])
+    if len(parts) > limits.MAX_PARTS:
+        r.error("parts", f"too many parts: {len(parts)} (at most {limits.MAX_PARTS})")
+        return kit
     for i, pt in enumerate(parts):
         where = key_path("parts", i)
         if not isinstance(pt, dict):
@@ -161,6 +228,15 @@ def _parse_part(kit: Kit, pt: dict, where: str, r: Reader) -> None:
     if "hitpoints" in pt:
         hps = r.get(pt, "hitpoints", where, list, [])
         part.hitpoints = []
+        if len(hps) > limits.MAX_HITPOINTS_PER_PART:
+            r.error(key_path(where, "hitpoints"), f"too many hitpoints: {len(hps)} (at most "
+                    f"{limits.MAX_HITPOINTS_PER_PART} on one part)")
+            return
+        total = sum(len(p.hitpoints) for p in kit.parts()) + len(hps)
+        if total > limits.MAX_HITPOINTS:
+            r.error(key_path(where, "hitpoints"),
+                    f"too many hitpoints in the kit (at most {limits.MAX_HITPOINTS})")
+            return
         for j, h in enumerate(hps):
             hw = key_path(key_path(where, "hitpoints"), j)
             hp = _parse_hitpoint(h, hw, r)
@@ -198,7 +274,12 @@ def _parse_hitpoint(h, where: str, r: Reader) -> Hitpoint | None:
         force=float(r.number(h, "force", where, 0, 400, 100)),
         anchor=anchor,
     )
-    for k, lv in enumerate(r.get(h, "levels", where, list, [])):
+    levels = r.get(h, "levels", where, list, [])
+    if len(levels) > limits.MAX_LEVELS_PER_HITPOINT:
+        r.error(key_path(where, "levels"), f"too many levels: {len(levels)} (at most "
+                f"{limits.MAX_LEVELS_PER_HITPOINT})")
+        levels = []
+    for k, lv in enumerate(levels):
         lw = key_path(key_path(where, "levels"), k)
         if not isinstance(lv, dict):
             r.error(lw, "must be a table")
@@ -208,8 +289,9 @@ def _parse_hitpoint(h, where: str, r: Reader) -> Hitpoint | None:
         vel = r.get(lv, "velocity", lw, list)
         if sound is None or vel is None:
             continue
-        if not sound or "\x00" in sound:
-            r.error(key_path(lw, "sound"), "must name a file")
+        bad = confine.name_problem(sound)
+        if bad:
+            r.error(key_path(lw, "sound"), bad)
             continue
         if (len(vel) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in vel)
                 or not 1 <= vel[0] <= vel[1] <= 128):
@@ -261,52 +343,120 @@ def _num(x: float):
     return int(x) if float(x).is_integer() else float(x)
 
 
-def save_kit(kit: Kit, path: str | Path) -> list[str]:
+def save_kit(kit: Kit, path: str | Path, source_dir: str | Path | None = None,
+             replace_readonly: bool = False) -> list[str]:
     """Writes ``path`` and copies every sound the kit uses into ``<stem>-sounds/`` beside
-    it (atomically, file by file; the kit file last). Updates ``kit.path`` and the level
-    names. Returns warnings (sounds that could not be found)."""
-    path = Path(path).resolve()
+    it. Sounds are read from ``source_dir`` (default: the kit's own sounds folder), each
+    confined to it unless the user accepted it (``kit.accepted_outside``); copies never
+    follow links nor widen permissions. All-or-nothing as far as a disk allows: the kit
+    text and the new sounds are written to temp files first (sounds into a staging folder),
+    then switched in by renames, the kit file last; a failure before leaves the old files
+    and no partial folder. Updates ``kit.path`` and the level names. Returns warnings
+    (sounds that could not be found)."""
+    path = Path(path)
+    bad = confine.name_problem(str(path))
+    if bad:
+        raise SaveError(bad, str(path))
+    path = path.resolve()
+    check_writable(path, replace_readonly)
+    src_dir = Path(source_dir) if source_dir is not None else kit.sounds_dir
     dest_dir = sounds_dir_for(path)
+    clean_stale_temps(path.parent)
     warnings: list[str] = []
     renames: dict[int, str] = {}
-    used: dict[str, Path] = {}
+    used: dict[str, Path | str] = {}
+    copies: dict[str, Path] = {}
     for ref in kit.hitpoints():
-        for lv in ref.hitpoint.levels:
-            src = kit.sound_path(lv.sound).resolve()
-            name = Path(lv.sound).name
+        for i, lv in enumerate(ref.hitpoint.levels):
+            src = _save_source(kit, src_dir, lv.sound, path, f"{ref.id}: levels[{i}].sound")
+            name = Path(lv.sound.replace("\\", "/")).name
             stem, suffix = Path(name).stem, Path(name).suffix
+            key = src.resolve() if src is not None else lv.sound
             n = 2
-            while name in used and used[name] != src:
+            while name in used and used[name] != key:
                 name = f"{stem}-{n}{suffix}"
                 n += 1
-            used[name] = src
+            used[name] = key
             renames[id(lv)] = name
             dst = dest_dir / name
-            if src.is_file():
-                if not dst.exists() or not _same_file(src, dst):
-                    write_bytes_atomic(dst, src.read_bytes())
+            if src is not None:
+                if name not in copies and not _same_file(src, dst):
+                    copies[name] = src
             elif not dst.is_file():
                 warnings.append(f"{ref.id}: sound file {lv.sound!r} not found; kept its name")
+    new_names = {id(lv): renames[id(lv)] for ref in kit.hitpoints() for lv in ref.hitpoint.levels}
+    old_names = {}
     for ref in kit.hitpoints():
         for lv in ref.hitpoint.levels:
-            lv.sound = renames[id(lv)]
+            old_names[id(lv)] = lv.sound
+            lv.sound = new_names[id(lv)]
+    text = kit_to_toml(kit)
+    for ref in kit.hitpoints():  # unchanged until the save succeeds
+        for lv in ref.hitpoint.levels:
+            lv.sound = old_names[id(lv)]
+    kit_file = AtomicFile(path, replace_readonly)
+    kit_file.write(text.encode("utf-8"))
+    try:
+        if copies:
+            _switch_in_sounds(copies, dest_dir, path)
+        kit_file.commit()
+    finally:
+        kit_file.abort()
+    for ref in kit.hitpoints():
+        for lv in ref.hitpoint.levels:
+            lv.sound = new_names[id(lv)]
     kit.path = path
-    write_text_atomic(path, kit_to_toml(kit))
+    kit.accepted_outside = frozenset()
     return warnings
 
 
-def _same_file(a: Path, b: Path) -> bool:
+def _save_source(kit: Kit, src_dir: Path | None, sound: str, path: Path,
+                 where: str) -> Path | None:
+    """The file a sound is copied from, confined; None when it is missing."""
+    if src_dir is None:
+        return None
     try:
+        return confine.sound_file(Path(src_dir), sound)
+    except confine.Outside as exc:
+        if sound in kit.accepted_outside and exc.path is not None and _readable_file(exc.path):
+            return exc.path
+        raise SaveError(f"not saved: {exc.message}", str(path), where) from None
+
+
+def _switch_in_sounds(copies: dict[str, Path], dest_dir: Path, kit_path: Path) -> None:
+    """Copies into a staging folder beside ``dest_dir``, then renames: the whole folder
+    when it is new, else file by file (renames need no space)."""
+    with staging_dir(dest_dir) as stage:
+        for name, src in copies.items():
+            try:
+                confine.copy_file(src, stage / name)
+            except confine.Outside as exc:
+                raise SaveError(f"not saved: {exc.message}", str(kit_path)) from None
+        if not dest_dir.exists():
+            os.rename(stage, dest_dir)
+        else:
+            for name in copies:
+                os.replace(stage / name, dest_dir / name)
+        fsync_dir(dest_dir)
+        fsync_dir(dest_dir.parent)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether ``b`` already holds what ``a`` holds (compared in chunks: no whole read)."""
+    try:
+        if not b.is_file() or b.is_symlink():
+            return False
         if a.samefile(b):
             return True
         sa, sb = a.stat(), b.stat()
-        return sa.st_size == sb.st_size and a.read_bytes() == b.read_bytes()
+        if sa.st_size != sb.st_size or sa.st_size > limits.MAX_SOUND_BYTES:
+            return False
+        with open(a, "rb") as fa, open(b, "rb") as fb:
+            while True:
+                x, y = fa.read(1 << 20), fb.read(1 << 20)
+                if x != y:
+                    return False
+                if not x:
+                    return True
     except OSError:
         return False
-
-
-def copy_sounds_folder(src_kit: Path, dst_kit: Path) -> None:
-    """Copies a kit's whole sounds folder next to another kit path (for portable saves)."""
-    src, dst = sounds_dir_for(src_kit), sounds_dir_for(dst_kit)
-    if src.is_dir() and src.resolve() != dst.resolve():
-        shutil.copytree(src, dst, dirs_exist_ok=True)

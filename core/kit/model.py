@@ -112,6 +112,9 @@ class Kit:
     throne_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     throne_height: float = 0.55
     path: Path | None = None
+    # Sounds outside the sounds folder that the user accepted in the app (the paths shown
+    # to them); saving copies those files into the new sounds folder.
+    accepted_outside: frozenset[str] = frozenset()
 
     @property
     def catalog(self) -> Catalog:

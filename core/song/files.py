@@ -19,7 +19,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from core.atomic import write_text_atomic
+from core import confine, limits
+from core.atomic import SaveError, check_writable, write_text_atomic
 from core.errors import DrumtutorError, FileProblems, Problems, SongError
 from core.kit.files import KitFileError, load_kit_report, save_kit
 from core.kit.model import Kit
@@ -43,6 +44,15 @@ class SongFileError(FileProblems, SongError):
     """A song file with problems; ``problems`` holds every one."""
 
 
+class OutsideKit(SongFileError):
+    """The song's kit lies outside the song's folder tree (docs/decisions/0011); the app
+    asks the user, showing ``path``, before using it."""
+
+    def __init__(self, problems: list[DrumtutorError], path: Path):
+        super().__init__(problems)
+        self.path = path
+
+
 class MissingKit(SongFileError):
     """The song's kit file is not where the song says; ``looked_for`` is that path."""
 
@@ -63,15 +73,22 @@ def resolve_kit_path(song_path: Path, kit_ref: str) -> Path:
     return p if p.is_absolute() else (Path(song_path).parent / p)
 
 
-def load_song(path: str | Path, kit: Kit | None = None) -> tuple[Song, Kit]:
-    r = load_song_report(path, kit)
+def load_song(path: str | Path, kit: Kit | None = None,
+              accept_outside: bool = False) -> tuple[Song, Kit]:
+    r = load_song_report(path, kit, accept_outside)
     return r.song, r.kit
 
 
-def load_song_report(path: str | Path, kit: Kit | None = None) -> SongLoad:
+def load_song_report(path: str | Path, kit: Kit | None = None,
+                     accept_outside: bool = False) -> SongLoad:
     """Loads a song and its kit (or checks it against ``kit`` when given). Raises
-    ``SongFileError`` with every problem; a missing kit names the path looked for."""
+    ``SongFileError`` with every problem; a missing kit names the path looked for; a kit
+    outside the song's folder tree (or with sounds outside its sounds folder) is refused
+    (``OutsideKit``) unless ``accept_outside``: the user accepted the paths shown."""
     path = Path(path)
+    bad_name = confine.name_problem(str(path))
+    if bad_name:
+        raise SongFileError([SongError(bad_name, path)])
     try:
         data = load_toml(path, SongError)
     except SongError as exc:
@@ -86,14 +103,32 @@ def load_song_report(path: str | Path, kit: Kit | None = None) -> SongLoad:
             raise SongFileError(problems.items)
         if "\x00" in kit_ref:
             raise SongFileError([SongError("the kit path contains a NUL character", path, "kit")])
+        bad_name = confine.name_problem(kit_ref)
+        if bad_name:
+            raise SongFileError([SongError(f"the kit path: {bad_name}", path, "kit")])
         kit_path = resolve_kit_path(path, kit_ref)
-        if not kit_path.is_file():
+        try:
+            found = kit_path.is_file()
+        except OSError as exc:
+            raise SongFileError([SongError(f"the kit path: {exc.strerror}", path, "kit")]) \
+                from None
+        if not found:
             raise MissingKit([SongError(
                 f"kit not found: looked for {kit_path.resolve()}", path, "kit")],
                 kit_path.resolve())
+        if not accept_outside:
+            try:
+                confine.check_song_kit(path, kit_path)
+            except confine.Outside as exc:
+                raise OutsideKit([SongError(exc.message, path, "kit")], exc.path) from None
         try:
-            kl = load_kit_report(kit_path)
+            kl = load_kit_report(kit_path, accept_outside)
         except KitFileError as exc:
+            if exc.only_outside:
+                first = exc.outside[0]
+                raise OutsideKit([SongError(f"its kit has a sound outside its sounds folder: "
+                                            f"{first.message}", path, "kit")],
+                                 first.path or kit_path) from None
             raise SongFileError([SongError(f"its kit has problems: {exc}", path, "kit")]) from None
         kit, warnings = kl.kit, kl.warnings
     song = parse_song(data, kit, problems)
@@ -152,6 +187,13 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
         )
     blocks = r.get(data, "blocks", "", list, [])
     song.blocks = []
+    if len(blocks) > limits.MAX_BLOCKS:
+        r.error("blocks", f"too many blocks: {len(blocks)} (at most {limits.MAX_BLOCKS})")
+        blocks = []
+    cells = _count_cells(blocks)
+    if cells > limits.MAX_NOTES:
+        r.error("blocks", f"too many notes: {cells} (at most {limits.MAX_NOTES})")
+        blocks = []
     for i, b in enumerate(blocks):
         w = key_path("blocks", i)
         if not isinstance(b, dict):
@@ -165,6 +207,16 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
             mark = {1: "+", -1: "-"}.get(off, "")
             r.error(key_path("blocks", bi) + f".notes (step {step}{mark})", f"unplayable: {reason}")
     return song
+
+
+def _count_cells(blocks: list) -> int:
+    """The notes a song's blocks list, counted before any is parsed (a limit check)."""
+    n = 0
+    for b in blocks:
+        notes = b.get("notes") if isinstance(b, dict) else None
+        if isinstance(notes, dict):
+            n += sum(len(c) for c in notes.values() if isinstance(c, (list, str)))
+    return n
 
 
 def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader) -> Block:
@@ -244,22 +296,29 @@ def song_to_toml(song: Song, kit: Kit | None = None) -> str:
     return "\n".join(out) + "\n"
 
 
-def save_song(song: Song, path: str | Path, kit: Kit, portable: bool = False) -> list[str]:
+def save_song(song: Song, path: str | Path, kit: Kit, portable: bool = False,
+              replace_readonly: bool = False) -> list[str]:
     """Writes the song atomically. Its ``kit`` reference becomes the kit's path relative to
     the song. ``portable``: a full copy of the kit (with its sounds) is saved beside the
-    song as ``<stem>-kit.toml`` and referenced instead. Returns warnings."""
+    song as ``<stem>-kit.toml`` and referenced instead. A read-only song file is replaced
+    only with ``replace_readonly`` (the user said so). Returns warnings."""
+    bad = confine.name_problem(str(path))
+    if bad:
+        raise SaveError(bad, str(path))
     path = Path(path).resolve()
+    check_writable(path, replace_readonly)
     warnings: list[str] = []
     if portable:
         import copy
 
         kit_copy = copy.deepcopy(kit)
-        warnings += save_kit(kit_copy, path.with_name(path.stem + "-kit.toml"))
+        warnings += save_kit(kit_copy, path.with_name(path.stem + "-kit.toml"),
+                             replace_readonly=replace_readonly)
         kit_path = kit_copy.path
     else:
         if kit.path is None:
             raise SongError("save the kit first: the song must refer to a kit file", path, "kit")
         kit_path = Path(kit.path)
     song.kit_ref = Path(os.path.relpath(kit_path, path.parent)).as_posix()
-    write_text_atomic(path, song_to_toml(song, kit))
+    write_text_atomic(path, song_to_toml(song, kit), replace_readonly)
     return warnings
