@@ -32,6 +32,7 @@ MAX_LEVELS_PER_HITPOINT = 16
 MAX_BLOCKS = 1000
 MAX_NOTES = 20_000                # in the whole song
 MAX_LOOPS = 1000
+MAX_STROKES = 200_000             # in one performance (all loops)
 
 # ---- sounds -----------------------------------------------------------------------------
 MAX_SOUND_BYTES = 64 * MiB        # a sound file on disk, and a copy of one
@@ -40,7 +41,8 @@ MAX_SOUND_SECONDS = 30.0          # decoded length of one sample
 # ---- work an option asks for ------------------------------------------------------------
 MAX_PLAY_SECONDS = 3600.0         # a timeline / a played or checked performance
 MAX_AUDIO_SECONDS = 600.0         # render-audio (float32 stereo: ~200 MiB at 44.1 kHz)
-MAX_VIDEO_SECONDS = 600.0         # render-video / a GIF
+MAX_VIDEO_SECONDS = 600.0         # render-video
+MAX_GIF_PIXELS = 256 * MiB        # a GIF's frames are held in memory, a byte a pixel
 MAX_SNAPSHOT_AT = 24 * 3600.0     # snapshot --at
 
 

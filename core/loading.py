@@ -26,10 +26,12 @@ def empty_song(kit: Kit) -> Song:
     return Song(title="new song", blocks=[Block(length=32)])
 
 
-def open_song_or_kit(path: str | Path) -> tuple[Kit, Song, list[DrumtutorError]]:
-    """A song with its kit, or a kit with a new one-bar song."""
+def open_song_or_kit(path: str | Path, accept_outside: bool = False
+                     ) -> tuple[Kit, Song, list[DrumtutorError]]:
+    """A song with its kit, or a kit with a new one-bar song. ``accept_outside``: the user
+    accepted paths outside where they may lie (docs/decisions/0011)."""
     if file_kind(path) == "kit":
-        kl = load_kit_report(path)
+        kl = load_kit_report(path, accept_outside)
         return kl.kit, empty_song(kl.kit), kl.warnings
-    sl = load_song_report(path)
+    sl = load_song_report(path, accept_outside=accept_outside)
     return sl.kit, sl.song, sl.warnings

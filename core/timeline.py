@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+from core import limits
 from core.kit.model import Kit
 from core.song.model import STEPS_PER_QUARTER, TICKS_PER_STEP, Song
 
@@ -38,6 +39,7 @@ def tick_seconds(tempo: float) -> float:
 
 def block_order(song: Song, block: int | None = None, loops: int = 1) -> list[int]:
     """The block indices in playing order: the whole song, or one block ``loops`` times."""
+    limits.check_count(loops, limits.MAX_LOOPS, "loops", where="loops")
     if block is None:
         return list(range(len(song.blocks))) * max(1, loops)
     if not 0 <= block < len(song.blocks):
@@ -54,7 +56,13 @@ def strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None 
     refs = {r.id: r for r in kit.hitpoints()}
     out: list[Stroke] = []
     start = 0
-    for bi in block_order(song, block, loops):
+    order = block_order(song, block, loops)
+    # Refused before any work: a long loop of a big song would take minutes and gigabytes.
+    limits.check_count(sum(len(song.blocks[bi].notes) for bi in order), limits.MAX_STROKES,
+                       "strokes to play", where="loops")
+    limits.check_seconds(sum(song.blocks[bi].length for bi in order) * TICKS_PER_STEP * ts,
+                         limits.MAX_PLAY_SECONDS, "the performance", where="loops")
+    for bi in order:
         b = song.blocks[bi]
         for (hid, step), note in b.notes.items():
             ref = refs.get(hid)

@@ -309,14 +309,21 @@ class DrumtutorApp(App):
         self.status(f"redid: {label}")
         self.changed()
 
-    def action_save(self) -> None:
+    def action_save(self, replace_readonly: bool = False) -> None:
+        from core.atomic import ReadOnlyTarget
+        from tui.guard import ask_replace_readonly
+
         path = Path(self.doc.song_path or self.untitled_path)
         kit_edited = not _same_as_its_file(self.doc.kit)
         try:
             kit, song = self.doc.snapshot()
             # An edited kit is saved beside the song (portable) so the song never points
             # at a kit file that lacks the edits (the embedded default stays untouched).
-            warnings = save_song(song, path, kit, portable=kit_edited)
+            warnings = save_song(song, path, kit, portable=kit_edited,
+                                 replace_readonly=replace_readonly)
+        except ReadOnlyTarget as exc:
+            ask_replace_readonly(self, exc.path, lambda: self.action_save(True))
+            return
         except DrumtutorError as exc:
             self.status(str(exc), error=True)
             return

@@ -249,14 +249,23 @@ class KitTree(Tree[str]):
         it lacks are dropped and reported); a bad file says why and changes nothing."""
         from tui.prompts import TextScreen
 
-        def entered(text: str | None) -> None:
+        def entered(text: str | None, accept_outside: bool = False) -> None:
+            from core.kit.files import KitFileError
+            from tui.guard import ask_outside, load_error
+
             path = _user_path(text)
             if path is None:
                 return
             try:
-                load = load_kit_report(path)
-            except DrumtutorError as exc:
-                self.app.status(str(exc), error=True)
+                load = load_kit_report(path, accept_outside)
+            except KitFileError as exc:
+                if exc.only_outside and not accept_outside:
+                    ask_outside(self.app, exc, lambda: entered(text, True))
+                else:
+                    self.app.status(str(exc), error=True)
+                return
+            except Exception as exc:  # noqa: BLE001 - any failure of a load keeps the app
+                self.app.status(load_error(exc, path), error=True)
                 return
             if self.app.apply(ReplaceKit(load.kit)) and load.warnings:
                 self.app.status(f"{self.app.message}; {len(load.warnings)} warning(s): "

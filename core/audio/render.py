@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core import limits
 from core.atomic import write_bytes_atomic
 from core.audio.mixer import Events, Mixer, VoiceBank
 from core.audio.schedule import Program, Score
@@ -63,6 +64,9 @@ def render(bank: VoiceBank, score: Score, tempo: float | None = None, block: int
     events, start, end = render_events(bank, score, tempo, block, loops, metronome, count_in)
     mixer = Mixer(bank)
     total = max(end, mixer.end_of(events))
+    # Refused before the buffer is allocated (float32 stereo: 8 bytes a frame).
+    limits.check_seconds(total / bank.rate, limits.MAX_AUDIO_SECONDS, "the audio",
+                         where="render")
     step = int(PROGRESS_BLOCK_S * bank.rate) if progress else total
     out = np.zeros((total, 2), np.float32)
     e = 0

@@ -18,6 +18,7 @@ from pathlib import Path
 import miniaudio
 import numpy as np
 
+from core import limits
 from core.errors import AudioError
 
 SUPPORTED_SUFFIXES = (".wav", ".flac", ".ogg", ".mp3")
@@ -55,6 +56,33 @@ def _channels(path: Path) -> int:
         return 2
 
 
+def _seconds(path: Path) -> float | None:
+    """The file's length from its header, before decoding (None when it does not say)."""
+    try:
+        info = miniaudio.get_file_info(str(path))
+    except (miniaudio.MiniaudioError, OSError, ValueError):
+        return None
+    if info.sample_rate <= 0 or info.num_frames <= 0:
+        return None
+    return info.num_frames / info.sample_rate
+
+
+def _streamed_seconds(path: Path, rate: int) -> float | None:
+    """For a file whose header has no length: decode in chunks, stopping just past the
+    limit, so a small file cannot expand to gigabytes."""
+    cap = int(limits.MAX_SOUND_SECONDS * rate) + 1
+    frames = 0
+    try:
+        for chunk in miniaudio.stream_file(str(path), nchannels=1, sample_rate=rate,
+                                           frames_to_read=65536):
+            frames += len(chunk)
+            if frames > cap:
+                break
+    except (miniaudio.MiniaudioError, OSError, ValueError):
+        return None  # the decoder below reports it
+    return frames / rate
+
+
 def load_sound(path: str | Path, rate: int = 44100, where: str | None = None) -> Sound:
     """Decode one file to the mixer layout. Raises ``AudioError`` naming the file and
     ``where`` (e.g. "hitpoint snare/head") when it is missing, unsupported or corrupt."""
@@ -78,7 +106,16 @@ def load_sound(path: str | Path, rate: int = 44100, where: str | None = None) ->
         raise AudioError(
             f"unsupported sound format {path.suffix or '(none)'}; use WAV, FLAC, OGG or MP3",
             path, where)
+    if st.st_size > limits.MAX_SOUND_BYTES:
+        raise AudioError(f"sound file too large ({st.st_size / limits.MiB:.1f} MiB, at most "
+                         f"{limits.MAX_SOUND_BYTES // limits.MiB} MiB)", path, where)
     nch = 1 if _channels(path) == 1 else 2
+    seconds = _seconds(path)
+    if seconds is None:
+        seconds = _streamed_seconds(path, rate)
+    if seconds is not None and seconds > limits.MAX_SOUND_SECONDS:
+        raise AudioError(f"sound too long ({seconds:.1f} s, at most "
+                         f"{limits.MAX_SOUND_SECONDS:g} s a sample)", path, where)
     try:
         decoded = miniaudio.decode_file(
             str(path), output_format=miniaudio.SampleFormat.FLOAT32, nchannels=nch,

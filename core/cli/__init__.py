@@ -78,6 +78,9 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         args.path = None
     try:
+        from core.cli.options import check_options
+
+        check_options(args)
         if args.command is None:
             from core.cli.app import run_app
 
@@ -86,11 +89,29 @@ def main(argv: list[str] | None = None) -> int:
     except DrumtutorError as exc:
         print(f"drumtutor: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        return 130
+    except MemoryError:
+        print(f"drumtutor: {_subject(args)}out of memory (a limit should have refused this: "
+              "please report it)", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except OSError as exc:
+        # A system error no reader turned into a sentence (disk full while writing ...).
+        from core.errors import one_line
+
+        where = exc.filename or _subject(args).rstrip(": ")
+        print(one_line(f"drumtutor: {where}: {exc.strerror or exc}"), file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+def _subject(args) -> str:
+    from core.cli.options import subject_file
+
+    f = subject_file(args)
+    return f"{f}: " if f else ""
 
 
 if __name__ == "__main__":

@@ -12,13 +12,21 @@ from core import paths
 
 
 def run_app(path: str | None, graphics: str | None) -> int:
+    from core.kit.files import KitFileError
     from core.loading import file_kind, open_song_or_kit
-    from core.song.files import MissingKit
+    from core.song.files import MissingKit, OutsideKit
 
     source = Path(path) if path else paths.DEFAULT_SONG
     tty = sys.stdout.isatty() and sys.stdin.isatty()
     try:
-        kit, song, warnings = open_song_or_kit(source)
+        try:
+            kit, song, warnings = open_song_or_kit(source)
+        except (OutsideKit, KitFileError) as exc:
+            # A path outside where it may lie: used only when the user, shown it, says so.
+            if not tty or not (isinstance(exc, OutsideKit) or exc.only_outside) \
+                    or not ask_outside(exc):
+                raise
+            kit, song, warnings = open_song_or_kit(source, accept_outside=True)
     except MissingKit as exc:
         if not tty:
             raise
@@ -55,6 +63,20 @@ def run_app(path: str | None, graphics: str | None) -> int:
         if transport is not None:
             transport.close()
     return 0
+
+
+def ask_outside(exc, ask=input, say=print) -> bool:
+    """Shows the paths that lead outside their folder and asks whether to use them."""
+    paths_shown = [exc.path] if getattr(exc, "path", None) else [
+        p.path for p in getattr(exc, "outside", []) if p.path is not None]
+    say(f"drumtutor: {exc}")
+    for p in paths_shown:
+        say(f"  outside path: {p}")
+    try:
+        answer = ask("Use it anyway? (y: use it this time, Enter: no) ").strip().lower()
+    except EOFError:
+        return False
+    return answer in ("y", "yes")
 
 
 def ask_for_kit(song_path: Path, missing, ask=input, say=print):

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core import limits
 from core.errors import DrumtutorError
 from core.render.camera import Camera
 from core.render.pose import PoseSource
@@ -116,9 +117,15 @@ def encode_gif(out: Path, frame_iter: Iterator[np.ndarray], fps: float, count: i
     # k / fps (15 fps alternates 60 and 70 ms instead of drifting at 60).
     ends = [round((k + 1) * 100.0 / fps) for k in range(len(images))]
     durations = [10 * (e - b) for b, e in zip([0, *ends[:-1]], ends, strict=True)]
-    images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
-                   duration=durations, loop=0, disposal=1)
-    os.replace(tmp, out)
+    try:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                       duration=durations, loop=0, disposal=1)
+        os.replace(tmp, out)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)  # a full disk leaves no partial file behind
+        if isinstance(exc, OSError):
+            raise DrumtutorError(f"cannot write: {exc.strerror or exc}", str(out)) from None
+        raise
 
 
 def song_audio(kit, song, wav_path: Path) -> float | None:
@@ -168,8 +175,16 @@ def render_video(out: Path, view: KitView, camera: Camera, pose_at: PoseSource,
     width, height = view.size
     suffix = out.suffix.lower()
     has_audio = False
+    limits.check_seconds(seconds, limits.MAX_VIDEO_SECONDS, "the video", str(out))
     if suffix == ".gif":
         count = max(1, math.ceil(seconds * fps))
+        # A GIF is assembled in memory (one byte a pixel a frame): refuse before rendering.
+        if count * width * height > limits.MAX_GIF_PIXELS:
+            raise limits.LimitError(
+                f"a {seconds:g} s GIF of {width}x{height} at {fps:g} fps needs "
+                f"{count * width * height / limits.MiB:.0f} MiB (at most "
+                f"{limits.MAX_GIF_PIXELS / limits.MiB:.0f} MiB): make it shorter or smaller, "
+                "or write .mp4", str(out))
         encode_gif(out, frames(view, camera, pose_at, fps, count), fps, count, progress)
     elif suffix == ".mp4":
         with tempfile.TemporaryDirectory(prefix="drumtutor-video-") as tmpdir:
