@@ -20,6 +20,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import BinaryIO
 
 from core.errors import DrumtutorError
 
@@ -241,3 +242,42 @@ def umask() -> int:
 
 
 _umask = umask  # older name
+
+
+@contextmanager
+def atomic_writer(path: str | Path, replace_readonly: bool = False) -> Iterator[BinaryIO]:
+    """A binary file to write in pieces (a long render streamed block by block): it is a
+    temp file beside ``path`` that replaces ``path`` only when the block ends without an
+    error; on any error (a full disk) the temp file is removed and ``path`` is untouched."""
+    path = Path(path)
+    check_writable(path, replace_readonly)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        clean_stale_temps(path.parent, path.name)
+        tmp = path.parent / temp_name(path.name)
+        fd = os.open(tmp, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
+    except OSError as exc:
+        raise _save_error(exc, path) from None
+    try:
+        try:
+            mode = stat.S_IMODE(path.stat().st_mode) | (stat.S_IWUSR if replace_readonly else 0)
+        except FileNotFoundError:
+            mode = 0o666 & ~umask()
+        os.fchmod(fd, mode)
+        with os.fdopen(fd, "w+b") as fh:
+            fd = -1
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        if fd >= 0:
+            os.close(fd)
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        if isinstance(exc, OSError) and not isinstance(exc, DrumtutorError):
+            raise _save_error(exc, path) from None
+        raise
+    fsync_dir(path.parent)

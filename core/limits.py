@@ -40,7 +40,8 @@ MAX_SOUND_SECONDS = 30.0          # decoded length of one sample
 
 # ---- work an option asks for ------------------------------------------------------------
 MAX_PLAY_SECONDS = 3600.0         # a timeline / a played or checked performance
-MAX_AUDIO_SECONDS = 600.0         # render-audio (float32 stereo: ~200 MiB at 44.1 kHz)
+MAX_AUDIO_SECONDS = 600.0         # audio mixed in memory (float32 stereo: ~200 MiB)
+MAX_WAV_SECONDS = 1800.0          # render-audio, streamed to a WAV file (~300 MiB)
 MAX_VIDEO_SECONDS = 600.0         # render-video
 MAX_GIF_PIXELS = 256 * MiB        # a GIF's frames are held in memory, a byte a pixel
 MAX_SNAPSHOT_AT = 24 * 3600.0     # snapshot --at

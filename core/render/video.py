@@ -20,8 +20,8 @@ import numpy as np
 
 from core import limits
 from core.errors import DrumtutorError
+from core.motion.pose import PoseSource
 from core.render.camera import Camera
-from core.render.pose import PoseSource
 from core.render.view import KitView
 
 Progress = Callable[[int, int], None]

@@ -148,7 +148,7 @@ def test_long_loops_of_a_real_song_are_refused_by_length(tmp_path):
     rc, out, err = cli("timeline", SONG, "--loops", "1000")
     assert_one_line_error(rc, out, err)
     assert "at most" in err
-    rc, out, err = cli("render-audio", SONG, "-o", tmp_path / "x.wav", "--loops", "100")
+    rc, out, err = cli("render-audio", SONG, "-o", tmp_path / "x.wav", "--loops", "200")
     assert_one_line_error(rc, out, err)
     assert "the audio would last" in err and not (tmp_path / "x.wav").exists()
 
