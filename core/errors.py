@@ -34,7 +34,7 @@ def one_line(text: str) -> str:
 
 
 def from_exception(exc: BaseException, file=None, where: str | None = None,
-                   kind: "type[DrumtutorError] | None" = None) -> "DrumtutorError":
+                   kind: type[DrumtutorError] | None = None) -> DrumtutorError:
     """Any exception as the project's error type (for readers that call other libraries:
     MIDI, XML, sound decoders). An ``OSError`` says its reason; anything else its text."""
     kind = kind or DrumtutorError

@@ -56,7 +56,7 @@ def cli(*args, cwd=None, env=None, timeout=120):
     """``drumtutor ARGS`` as a subprocess: (exit code, stdout, stderr)."""
     e = dict(os.environ)
     e.update(env or {})
-    p = subprocess.run([sys.executable, "-m", "core.cli", *map(str, args)], cwd=cwd or ROOT,
+    p = subprocess.run([sys.executable, "-m", "core.cli", *map(str, args)], check=False, cwd=cwd or ROOT,
                        capture_output=True, text=True, timeout=timeout, env=e)
     return p.returncode, p.stdout, p.stderr
 

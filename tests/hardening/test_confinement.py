@@ -2,7 +2,6 @@
 folder tree; saves never copy what a hostile path points at, nor widen its permissions."""
 from __future__ import annotations
 
-import copy
 import os
 import stat
 from pathlib import Path
@@ -27,7 +26,7 @@ def test_absolute_sound_is_refused_and_reported_by_check(kit_copy, tmp_path):
     err = _problems(kit_copy)
     assert err.only_outside
     assert "absolute path" in str(err) and "snare/head" in str(err)
-    rc, out, errout = cli("check", kit_copy)
+    rc, out, _errout = cli("check", kit_copy)
     assert rc == 1
     assert f"{kit_copy}: snare/head: levels[0].sound: " in out
     assert "absolute path" in out
@@ -107,7 +106,7 @@ def test_copies_keep_at_most_the_sources_permissions(kit_copy, tmp_path):
     assert stat.S_IMODE((dst / "kick-1.wav").stat().st_mode) == 0o600
     assert stat.S_IMODE((dst / "kick-2.wav").stat().st_mode) & ~0o640 == 0
     # through the command line too (mirror)
-    rc, o, e = cli("mirror", kit_copy, "-o", tmp_path / "m" / "m.toml")
+    rc, _o, e = cli("mirror", kit_copy, "-o", tmp_path / "m" / "m.toml")
     assert rc == 0, e
     assert stat.S_IMODE((tmp_path / "m" / "m-sounds" / "kick-1.wav").stat().st_mode) == 0o600
 
@@ -194,12 +193,12 @@ def test_vrml_inline_outside_the_opened_files_folder_is_refused(tmp_path):
     top.write_text('#VRML V2.0 utf8\nInline { url "link.wrl" }\n')
     with pytest.raises(HanimError, match="outside"):
         load_vrml(top)
-    rc, out, err = cli("check", top)
+    rc, out, _err = cli("check", top)
     assert rc == 1 and "outside" in out
 
 
 def test_the_shipped_drummer_still_loads():
-    from core.hanim.drummer import DRUMMER_PATH  # noqa: F401 (the name others use)
+    from core.hanim.drummer import DRUMMER_PATH
     from core.hanim.loader import load_humanoid
 
     assert load_humanoid(DRUMMER_PATH).joints

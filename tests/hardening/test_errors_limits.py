@@ -43,7 +43,7 @@ def test_hostile_kit_values_give_one_line(tmp_path, what, edit):
 def test_newline_in_user_data_is_escaped(tmp_path):
     kit = _write(tmp_path, "k.toml", _kit_text().replace(
         'name = "default"', 'name = "default"\n"evil\\nkey\\u001b[31m" = 1', 1))
-    rc, out, err = cli("check", kit)
+    rc, out, _err = cli("check", kit)
     assert rc == 1
     assert len(out.strip().splitlines()) == 1
     assert "evil\\nkey" in out and "\x1b" not in out
@@ -105,9 +105,9 @@ def _big_song(tmp_path, blocks: int, notes_per_block: int) -> Path:
 
 
 def test_too_many_notes_and_blocks_are_refused(tmp_path):
-    rc, out, err = cli("check", _big_song(tmp_path, 700, 32))
+    rc, out, _ = cli("check", _big_song(tmp_path, 700, 32))
     assert rc == 1 and "too many notes" in out, out
-    rc, out, err = cli("check", _big_song(tmp_path, limits.MAX_BLOCKS + 1, 0))
+    rc, out, _err = cli("check", _big_song(tmp_path, limits.MAX_BLOCKS + 1, 0))
     assert rc == 1 and "too many blocks" in out, out
 
 
@@ -117,7 +117,7 @@ def test_too_many_hitpoints_and_parts(tmp_path):
     i = text.index("[[parts.hitpoints]]")
     extra = "".join(hp.format(k) for k in range(limits.MAX_HITPOINTS_PER_PART + 1))
     kit = _write(tmp_path, "k.toml", text[:i] + extra + text[i:])
-    rc, out, err = cli("check", kit)
+    rc, out, _err = cli("check", kit)
     assert rc == 1 and "too many hitpoints" in out, out
 
 
@@ -175,7 +175,7 @@ def test_too_large_toml_is_refused_before_reading(tmp_path):
     p = tmp_path / "huge.toml"
     with open(p, "wb") as fh:
         fh.truncate(limits.MAX_TOML_BYTES + 1)
-    rc, out, err = cli("check", p)
+    rc, out, _err = cli("check", p)
     assert rc == 1 and "file too large" in out, out
 
 

@@ -1,0 +1,63 @@
+"""Item 7 of issue 13: a real install. Builds the wheel, installs it into a fresh virtual
+environment outside the checkout and runs the packaged default song from another folder.
+
+The third-party dependencies come from this checkout's environment (a .pth line) so the
+test needs no network; the program itself, its kit, sounds, songs and drummer come only
+from the wheel (checked: ``core`` is imported from the new environment)."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+from .conftest import ROOT
+
+
+def _run(cmd, cwd, env=None, timeout=300):
+    p = subprocess.run([str(c) for c in cmd], check=False, cwd=cwd, capture_output=True, text=True,
+                       timeout=timeout, env=env)
+    assert p.returncode == 0, f"{cmd}: {p.stdout}\n{p.stderr}"
+    return p.stdout
+
+
+def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
+    dist = tmp_path / "dist"
+    _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",
+          "-w", dist, ROOT], cwd=tmp_path)
+    (wheel,) = dist.glob("drumtutor-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for must in ("core/_data/kits/default.toml", "core/_data/kits/default-sounds/kick-1.wav",
+                 "core/_data/songs/rock-beat.toml", "core/hanim/drummer/drummer.wrl"):
+        assert must in names, must
+    venv = tmp_path / "venv"
+    _run([sys.executable, "-m", "venv", "--without-pip", venv], cwd=tmp_path)
+    py = venv / "bin" / "python"
+    purelib = Path(_run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                        cwd=tmp_path).strip())
+    # Install the wheel with this environment's pip into the new one (no network).
+    _run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", purelib,
+          wheel], cwd=tmp_path)
+    (purelib / "zz-deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    anywhere = tmp_path / "somewhere-else"
+    anywhere.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+    env["DRUMTUTOR_HOME"] = str(tmp_path / "home")
+    env["DRUMTUTOR_AUDIO"] = "null"
+    where = _run([py, "-c", "import core.paths as p; print(p.INSTALLED, p.DEFAULT_SONG)"],
+                 cwd=anywhere, env=env).split()
+    assert where[0] == "True" and where[1].startswith(str(purelib)), where
+    song = Path(where[1])
+    cli = [py, "-m", "core.cli"]
+    out = _run([*cli, "check", song], cwd=anywhere, env=env)
+    assert "ok: song 'Rock beat'" in out
+    out = _run([*cli, "timeline", song], cwd=anywhere, env=env)
+    assert "strokes" in out
+    wav = anywhere / "rock.wav"
+    _run([*cli, "render-audio", song, "-o", wav], cwd=anywhere, env=env)
+    assert wav.stat().st_size > 44100 * 4
+    # Without a file the app opens the packaged default song (text form without a terminal).
+    out = _run([*cli], cwd=anywhere, env=env)
+    assert "song: Rock beat" in out
