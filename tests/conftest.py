@@ -10,6 +10,13 @@ SHARED = ROOT.parent / "shared"
 TESTDATA = SHARED / "testdata"
 
 
+@pytest.fixture(autouse=True)
+def _private_user_dirs(tmp_path, monkeypatch):
+    """Settings, recovery files and imported kits of a test go to its own temp folder,
+    never to the user's (and one test's autosave is never offered to the next)."""
+    monkeypatch.setenv("DRUMTUTOR_HOME", str(tmp_path / "userhome"))
+
+
 @pytest.fixture(scope="session")
 def _default_kit_once():
     from core.kit.files import load_kit

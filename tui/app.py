@@ -103,6 +103,7 @@ class DrumtutorApp(App):
         self._play_step: tuple[int, int] | None = None
         self.deriver: Deriver | None = None
         self._quit_armed = False
+        self.recovery = None  # tui/recovery.py: autosave, restore offer, signals
         self.camera = CAMERAS[0]
         self._orbit = list(DEFAULT_ORBIT)
         self._zoom = DEFAULT_ZOOM
@@ -150,6 +151,10 @@ class DrumtutorApp(App):
         self.refresh_header()
         self.status("; ".join(self._notices) if self._notices else
                     "F1 song editor · F2 kit editor · Space strikes a cell · F5 plays")
+        from tui.recovery import RecoveryGuard
+
+        self.recovery = RecoveryGuard(self)
+        self.recovery.start()
 
     def _start_view(self) -> None:
         view = self.view
@@ -189,6 +194,8 @@ class DrumtutorApp(App):
             view.worker.zoom(factor)
 
     def on_unmount(self) -> None:
+        if self.recovery is not None:
+            self.recovery.stop()
         if self.deriver is not None:
             self.deriver.stop()
         if self.view is not None:
@@ -352,6 +359,8 @@ class DrumtutorApp(App):
             self.status("unsaved changes: ctrl+s saves, ctrl+q again quits without saving",
                         error=True)
             return
+        if self.recovery is not None:
+            self.recovery.quitting_on_purpose = True
         self.exit()
 
     # ---- modes --------------------------------------------------------------------------

@@ -14,12 +14,6 @@ DEFAULT_KIT = ROOT / "kits" / "default.toml"
 DEFAULT_SONG = ROOT / "songs" / "rock-beat.toml"
 
 
-@pytest.fixture(autouse=True)
-def _private_user_dirs(tmp_path, monkeypatch):
-    # Settings, recovery and imported kits of the tests never touch the real user folders.
-    monkeypatch.setenv("DRUMTUTOR_HOME", str(tmp_path / "userhome"))
-
-
 @pytest.fixture
 def kit_copy(tmp_path, default_kit):
     """The default kit saved as tmp/project/kits/k.toml (with k-sounds/), and its text."""
@@ -69,3 +63,7 @@ def assert_one_line_error(rc, out, err):
     assert lines, "no message"
     for ln in lines:
         assert ln.count(": ") >= 1, ln
+
+
+# The app tests here use the TUI tests' song folder and their asyncio runner.
+from tests.tui.conftest import pytest_pyfunc_call, song_file  # noqa: E402, F401
