@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.drumtutor-installed
 
-.PHONY: run test bench slow-test setup system-deps lint clean
+.PHONY: run test bench slow-test setup system-deps lint clean fuzz
 
 run: setup
 	$(VENV)/bin/drumtutor
@@ -36,3 +36,11 @@ $(STAMP): pyproject.toml
 
 clean:
 	rm -rf $(VENV) build *.egg-info
+
+# Coverage-guided fuzzing of every reader (atheris), at low priority: the machine is shared.
+# FUZZ_RUNS inputs per reader, at most FUZZ_SECONDS each; counts printed per reader.
+FUZZ_RUNS    ?= 100000
+FUZZ_SECONDS ?= 3600
+fuzz: setup
+	@$(PY) -c "import atheris" 2>/dev/null || $(PY) -m pip install -q -e '.[fuzz]' || true
+	nice -n 19 $(PY) scripts/fuzz.py --runs $(FUZZ_RUNS) --seconds $(FUZZ_SECONDS)

@@ -52,9 +52,10 @@ def inside(path: Path, root: Path) -> bool:
         return False
 
 
-def sound_file(sounds_dir: Path, sound: str) -> Path | None:
+def sound_file(sounds_dir: Path, sound: str, real_dir: str | None = None) -> Path | None:
     """The file a kit's sound name stands for, checked: ``None`` when it does not exist
-    (a warning for the caller), ``Outside`` when it may not be used, else the path."""
+    (a warning for the caller), ``Outside`` when it may not be used, else the path.
+    ``real_dir``: ``os.path.realpath(sounds_dir)`` when the caller already has it."""
     problem = name_problem(sound)
     if problem:
         raise Outside(problem)
@@ -75,7 +76,7 @@ def sound_file(sounds_dir: Path, sound: str) -> Path | None:
             raise Outside(f"{sound!r}: {exc.strerror}") from None
         raise Outside(f"{sound!r}: cannot read: {exc.strerror}") from None
     real = Path(os.path.realpath(path))
-    if not inside(real, sounds_dir):
+    if not real.is_relative_to(real_dir or os.path.realpath(sounds_dir)):
         raise Outside(f"{sound!r} is a link leading out of the kit's sounds folder, to {real}",
                       real)
     if not stat.S_ISREG(st.st_mode):

@@ -91,7 +91,8 @@ class RecoveryGuard:
 
     def stop(self) -> None:
         """On the way out: a crash or a signal keeps the unsaved edits in the recovery
-        file; quitting on purpose (or with nothing unsaved) removes it."""
+        file; any other end (the user quit, with the question for unsaved edits, or there
+        was nothing unsaved) removes it."""
         try:
             loop = asyncio.get_running_loop()
             for sig in self._signals:
@@ -99,7 +100,9 @@ class RecoveryGuard:
         except RuntimeError:
             pass
         self._signals = []
-        if self.app.doc.dirty and not self.quitting_on_purpose:
+        crashed = getattr(self.app, "_exception", None) is not None \
+            or getattr(self.app, "_return_code", None) == 1
+        if self.app.doc.dirty and (crashed or self.signalled is not None):
             self.write()
         else:
             recovery.discard(self.key)

@@ -30,11 +30,13 @@ def _number(args, name: str, option: str, lo: float, hi: float, lo_open: bool = 
     v = getattr(args, name, None)
     if v is None:
         return
+    low = ("positive" if lo == 0 else f"> {lo:g}") if lo_open else f">= {lo:g}"
     if not math.isfinite(v):
-        raise _bad(args, option, f"{v} is not a number in {lo:g}..{hi:g}")
-    if v < lo or v > hi or (lo_open and v == lo):
-        low = f"above {lo:g}" if lo_open else f"{lo:g}"
-        raise _bad(args, option, f"{v:g} is out of range ({low}..{hi:g})")
+        raise _bad(args, option, f"{v}: must be a number, {low} and at most {hi:g}")
+    if v < lo or (lo_open and v == lo):
+        raise _bad(args, option, f"{v:g}: must be {low}")
+    if v > hi:
+        raise _bad(args, option, f"{v:g}: must be at most {hi:g}")
 
 
 def check_options(args) -> None:

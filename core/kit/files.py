@@ -84,13 +84,14 @@ def load_kit_report(path: str | Path, accept_outside: bool = False) -> KitLoad:
     outside: list[OutsidePath] = []
     accepted: set[str] = set()
     folder_problem = _sounds_folder_problem(kit)
+    real_dir = os.path.realpath(kit.sounds_dir)
     for ref in kit.hitpoints():
         for i, lv in enumerate(ref.hitpoint.levels):
             where = f"{ref.id}: levels[{i}].sound"
             try:
                 if folder_problem:
                     raise confine.Outside(folder_problem, Path(kit.sounds_dir).resolve())
-                found = confine.sound_file(kit.sounds_dir, lv.sound)
+                found = confine.sound_file(kit.sounds_dir, lv.sound, real_dir)
             except confine.Outside as exc:
                 target = exc.path
                 if accept_outside and target is not None and _readable_file(target):

@@ -1,0 +1,196 @@
+"""The fuzz targets shared by the property tests (hypothesis, in the normal run) and
+``make fuzz`` (atheris, coverage-guided, scripts/fuzz.py).
+
+Each target feeds one input to one reader exactly as a user's file reaches it (written to
+a file, read by the real loader). A reader may accept the input or refuse it with the
+project's error (``DrumtutorError``: the one-line message); anything else is an
+*unexpected exception*, a bug. ``run_one`` says which of the three happened.
+
+Seeds: the real files of the checkout (the default kit, the demo songs, the drummer's
+segments, a cut of a default sound) and our own hostile ones below.
+"""
+from __future__ import annotations
+
+import io
+import shutil
+import struct
+import tempfile
+import wave
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+OK, REFUSED, UNEXPECTED = "ok", "refused", "unexpected"
+
+
+class Workspace:
+    """A private temp folder laid out like a project (kits/ with the default kit's sounds,
+    songs/), where each input is written before it is read."""
+
+    def __init__(self) -> None:
+        self._tmp = tempfile.TemporaryDirectory(prefix="drumtutor-fuzz-")
+        self.root = Path(self._tmp.name)
+        kits = self.root / "kits"
+        kits.mkdir()
+        shutil.copytree(ROOT / "kits" / "default-sounds", kits / "fuzz-sounds")
+        (self.root / "songs").mkdir()
+        self.kit_path = kits / "fuzz.toml"
+        self.song_path = self.root / "songs" / "fuzz.toml"
+        self.wrl_path = self.root / "fuzz.wrl"
+        self._kit = None
+
+    def close(self) -> None:
+        self._tmp.cleanup()
+
+    @property
+    def default_kit(self):
+        if self._kit is None:
+            from core.kit.files import load_kit
+
+            self._kit = load_kit(ROOT / "kits" / "default.toml")
+        return self._kit
+
+
+# ---- targets ----------------------------------------------------------------------------
+
+
+def target_kit(ws: Workspace, data: bytes) -> None:
+    from core.kit.files import load_kit_report
+
+    ws.kit_path.write_bytes(data)
+    load_kit_report(ws.kit_path)
+
+
+def target_song(ws: Workspace, data: bytes) -> None:
+    from core.song.files import load_song_report
+
+    ws.song_path.write_bytes(data)
+    # against the default kit (as the app checks a song against the open kit): the song
+    # reader is what is fuzzed here, the kit reader has its own target
+    load_song_report(ws.song_path, ws.default_kit)
+
+
+def target_song_with_kit(ws: Workspace, data: bytes) -> None:
+    """The song reader following the song's own ``kit = ...`` path."""
+    from core.song.files import load_song_report
+
+    ws.song_path.write_bytes(data)
+    load_song_report(ws.song_path)
+
+
+def target_vrml(ws: Workspace, data: bytes) -> None:
+    from core.hanim.loader import load_humanoid
+
+    ws.wrl_path.write_bytes(data)
+    load_humanoid(ws.wrl_path)
+
+
+def target_sample(ws: Workspace, data: bytes) -> None:
+    from core.audio.samples import clear_cache, load_sound
+
+    suffix = {b"RIFF": ".wav", b"fLaC": ".flac", b"OggS": ".ogg"}.get(data[:4], ".mp3")
+    p = ws.root / f"fuzz{suffix}"
+    p.write_bytes(data)
+    clear_cache()
+    load_sound(p, 44100)
+
+
+TARGETS: dict[str, Callable[[Workspace, bytes], None]] = {
+    "kit": target_kit,
+    "song": target_song,
+    "song+kit": target_song_with_kit,
+    "vrml": target_vrml,
+    "sample": target_sample,
+}
+
+
+def run_one(target: Callable[[Workspace, bytes], None], ws: Workspace,
+            data: bytes) -> tuple[str, BaseException | None]:
+    from core.errors import DrumtutorError
+
+    try:
+        target(ws, data)
+    except DrumtutorError as exc:
+        text = str(exc)
+        if "\n" in text or "\r" in text:  # the one-line promise is part of the contract
+            return UNEXPECTED, ValueError(f"two-line message: {text!r}")
+        return REFUSED, exc
+    except Exception as exc:  # noqa: BLE001 - counting these is the point
+        return UNEXPECTED, exc
+    return OK, None
+
+
+# ---- seeds ------------------------------------------------------------------------------
+
+
+def _small_wav(frames: int = 400, rate: int = 22050, channels: int = 1) -> bytes:
+    buf = io.BytesIO()
+    with wave.open(buf, "wb") as w:
+        w.setnchannels(channels)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(struct.pack(f"<{frames * channels}h",
+                                  *[(i * 37) % 2000 - 1000 for i in range(frames * channels)]))
+    return buf.getvalue()
+
+
+_HOSTILE_KITS = [
+    b'format_version = 1\nname = "x"\nversion = ' + b"9" * 5000 + b"\n",
+    b'format_version = 1\nname = "x"\n[throne]\nposition = [1' + b"0" * 400 + b", 0, 0]\n",
+    b'format_version = 1\nname = "x"\n' + b"a = [" * 2000 + b"]" * 2000 + b"\n",
+    b'format_version = 1\nname = "x"\n[[parts]]\nid = "s"\ntype = "snare"\nparent = "floor"\n'
+    b'[[parts.hitpoints]]\nname = "head"\nkind = "tip"\nlevels = [{ sound = "/etc/shadow", '
+    b'velocity = [1, 128] }, { sound = "../../x.wav", velocity = [1, 2] }]\n',
+    b"\xff\xfe not utf-8",
+]
+
+_HOSTILE_SONGS = [
+    b'format_version = 1\ntitle = "t"\nkit = "../kits/fuzz.toml"\nmeter = "4/4"\ntempo = 1e400\n',
+    b'format_version = 1\ntitle = "t"\nkit = "/etc/passwd"\nmeter = "4/4"\ntempo = 100\n',
+    b'format_version = 1\ntitle = "t"\nkit = "' + b"k" * 5000 + b'"\nmeter = "4/4"\ntempo = 100\n',
+    b'format_version = 1\ntitle = "t"\nkit = "x"\nmeter = "4/4"\ntempo = 100\n[[blocks]]\n'
+    b'length = 32\n[blocks.notes]\n"a\\nb" = ["0:1"]\n"snare/head" = ["99999999999:1"]\n',
+]
+
+_HOSTILE_VRML = [
+    b"#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0,"
+    b" 0 1 0] } coordIndex [0 1 99999999999999999999 -1] } }\n",
+    b'#VRML V2.0 utf8\nInline { url "/etc/passwd" }\n',
+    b'#VRML V2.0 utf8\nInline { url "../../outside.wrl" }\n',
+    b"#VRML V2.0 utf8\n" + b"Group { children [ " * 3000 + b"] }" * 3000,
+    b"#VRML V2.0 utf8\nDEF A Transform { translation 1e999 0 0 }\n",
+    b"#VRML V1.0 ascii\n",
+]
+
+
+def seeds(reader: str) -> list[bytes]:
+    """Real files of the checkout and our own hostile ones, for ``reader``."""
+    if reader == "kit":
+        real = [(ROOT / "kits" / "default.toml").read_bytes()]
+        return real + _HOSTILE_KITS
+    if reader in ("song", "song+kit"):
+        real = [p.read_bytes().replace(b"../kits/default.toml", b"../kits/fuzz.toml")
+                for p in sorted((ROOT / "songs").glob("*.toml"))]
+        if reader == "song+kit":  # the song's kit is the fuzz kit: the default's text
+            pass
+        return real + _HOSTILE_SONGS
+    if reader == "vrml":
+        seg = sorted((ROOT / "core" / "hanim" / "drummer" / "segments").glob("*.wrl"))
+        real = [p.read_bytes() for p in seg[:6]]
+        import gzip
+
+        real.append(gzip.compress(real[0]))
+        return real + _HOSTILE_VRML
+    if reader == "sample":
+        cut = (ROOT / "kits" / "default-sounds" / "snare-head-2.wav").read_bytes()[:6000]
+        return [_small_wav(), _small_wav(200, 48000, 2), cut,
+                b"RIFF\xff\xff\xff\x7fWAVEfmt ", b"fLaC\x00\x00\x00\x22" + b"\x00" * 40,
+                b"OggS" + b"\x00" * 60, b"ID3\x04\x00\x00\x00\x00\x00\x00" + b"\xff\xfb" * 50]
+    raise KeyError(reader)
+
+
+def prepare(reader: str, ws: Workspace) -> None:
+    """What a target needs beside its input (the song+kit target: a kit file to follow)."""
+    if reader == "song+kit":
+        ws.kit_path.write_bytes((ROOT / "kits" / "default.toml").read_bytes())
