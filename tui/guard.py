@@ -15,7 +15,7 @@ def load_error(exc: BaseException, path: Path | str | None) -> str:
 
 
 def _ask(app, title: str, yes_label: str, on_yes: Callable[[], None]) -> None:
-    from tui.prompts import ChoiceScreen
+    from tui.prompts import ConfirmScreen
 
     def chosen(choice: str | None) -> None:
         if choice == "yes":
@@ -23,7 +23,8 @@ def _ask(app, title: str, yes_label: str, on_yes: Callable[[], None]) -> None:
         else:
             app.status("nothing changed", error=True)
 
-    app.push_screen(ChoiceScreen(title, [("yes", yes_label), ("no", "no, leave it")]), chosen)
+    # the safe answer first (Enter); y / n answer directly
+    app.push_screen(ConfirmScreen(title, [("no", "no, leave it"), ("yes", yes_label)]), chosen)
 
 
 def ask_outside(app, exc, on_yes: Callable[[], None]) -> None:

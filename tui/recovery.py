@@ -1,8 +1,9 @@
 """The app's side of recovery (core/recovery.py): autosave after a few idle seconds of
 unsaved edits, on SIGHUP / SIGTERM (a dropped SSH link, a shutdown) and when the app ends
 by a crash; the offer to restore at the next start; the warning when another instance has
-the same file open. The app calls ``start`` (on mount), ``stop`` (on unmount) and sets
-``quitting_on_purpose`` when the user quits without saving."""
+the same file open. The app calls ``start`` (on mount) and ``stop`` (on unmount), and sets its
+``quitting_without_saving`` when the user chose to quit without saving (the recovery file
+goes too)."""
 from __future__ import annotations
 
 import asyncio
@@ -22,6 +23,9 @@ from textual.widgets import Label, Static
 from core import recovery
 
 IDLE_S = 3.0        # autosave this long after the last edit
+# A recovery file is offered when the process that wrote it has ended (the crash, the
+# dropped link). Tests that play both runs in one process set this.
+OFFER_OWN = False
 TICK_S = 0.5
 SIGNALS = (signal.SIGHUP, signal.SIGTERM)
 EXIT_GRACE_S = 5.0  # after a signal, the process ends even if the terminal is gone
@@ -62,7 +66,6 @@ class RecoveryGuard:
     def __init__(self, app) -> None:
         self.app = app
         self.key = document_key(app.doc)
-        self.quitting_on_purpose = False
         self._seen_revision = app.doc.revision
         self._last_edit = time.monotonic()
         self._written_revision: int | None = None
@@ -78,7 +81,7 @@ class RecoveryGuard:
                             "the two overwrite each other", error=True)
         else:
             rec = recovery.find(self.key)
-            if rec is not None:
+            if rec is not None and (OFFER_OWN or rec.pid != os.getpid()):
                 self.offer(rec)
         self.app.set_interval(TICK_S, self.tick)
         try:
@@ -100,10 +103,9 @@ class RecoveryGuard:
         except RuntimeError:
             pass
         self._signals = []
-        crashed = getattr(self.app, "_exception", None) is not None \
-            or getattr(self.app, "_return_code", None) == 1
-        if self.app.doc.dirty and (crashed or self.signalled is not None):
-            self.write()
+        on_purpose = getattr(self.app, "quitting_without_saving", False)
+        if self.app.doc.dirty and not on_purpose:
+            self.write()  # a crash, a signal, an end the user did not choose
         else:
             recovery.discard(self.key)
         recovery.unlock(self.key)
@@ -145,11 +147,16 @@ class RecoveryGuard:
         return path
 
     def on_signal(self, sig: int) -> None:
-        """SIGHUP / SIGTERM: unsaved edits go to the recovery file, then the app ends."""
+        """SIGHUP: unsaved edits go to the recovery file, then the app ends (the terminal
+        is gone). SIGTERM: the same file first, then the app's own handling (it asks, as
+        ctrl+q does; the SIGKILL that may follow loses nothing)."""
         self.signalled = sig
         if self.app.doc.dirty:
             self.write()
-        self.quitting_on_purpose = False
+        own = getattr(self.app, "_terminated", None)
+        if sig == signal.SIGTERM and own is not None:
+            own()
+            return
         if not self.app.is_headless:
             # A dropped link leaves no terminal to restore: do not wait on it forever.
             t = threading.Timer(EXIT_GRACE_S, os._exit, (128 + sig,))

@@ -21,6 +21,9 @@ COMMANDS: list[str] = [
     "render_audio",
     "snapshot",
     "render_video",
+    "export_motion",
+    "import_",
+    "export_midi",
 ]
 
 
@@ -37,15 +40,21 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="an H-Anim humanoid to play instead of the default drummer",
     )
+    parser.add_argument(
+        "--kit",
+        metavar="KIT",
+        default=None,
+        help="the kit for a new song (SONG does not exist yet) or instead of the song's own",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drumtutor",
-        usage="drumtutor [SONG|KIT] [--graphics MODE]\n       drumtutor SUBCOMMAND ...",
+        usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE]\n       drumtutor SUBCOMMAND ...",
         description="Learn drum-kit playing: build your kit, type a rhythm, watch a drummer "
         "play it. Without a subcommand, opens the app on SONG or KIT (default: the default "
-        "kit and a demo song).",
+        "kit and a demo song); a SONG.toml that does not exist yet starts a new song there.",
     )
     _app_arguments(parser)
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND")
@@ -60,7 +69,7 @@ def _positional_words(argv: list[str]) -> list[str]:
     for a in argv:
         if skip:
             skip = False
-        elif a in ("--graphics", "--drummer"):
+        elif a in ("--graphics", "--drummer", "--kit"):
             skip = True
         elif not a.startswith("-"):
             out.append(a)
@@ -73,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     # argparse cannot mix an optional positional PATH with subcommands: a first word that
     # is not a subcommand is the file to open.
     words = _positional_words(argv)
-    subcommands = {c.replace("_", "-") for c in COMMANDS}
+    subcommands = {c.replace("_", "-").strip("-") for c in COMMANDS}  # import_ -> import
     if words and words[0] not in subcommands:
         app_parser = argparse.ArgumentParser(prog="drumtutor")
         app_parser.add_argument("path", metavar="SONG|KIT")
@@ -90,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command is None:
             from core.cli.app import run_app
 
-            return run_app(args.path, args.graphics, args.drummer)
+            return run_app(args.path, args.graphics, args.drummer, getattr(args, "kit", None))
         return int(args.func(args) or 0)
     except DrumtutorError as exc:
         print(f"drumtutor: {exc}", file=sys.stderr)

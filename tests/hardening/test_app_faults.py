@@ -16,6 +16,14 @@ from core.loading import open_song_or_kit
 from tests.tui.conftest import SIZE, make_app, wait_until
 
 
+@pytest.fixture(autouse=True)
+def _offer_own(monkeypatch):
+    # Both runs (the one that dies, the next start) happen in this one test process.
+    import tui.recovery
+
+    monkeypatch.setattr(tui.recovery, "OFFER_OWN", True)
+
+
 def _open(song_file):
     kit, song, _ = open_song_or_kit(song_file)
     return make_app(kit, song, song_path=song_file)
@@ -40,7 +48,12 @@ async def test_signal_with_unsaved_edits_then_recovery_at_next_start(song_file, 
         os.kill(os.getpid(), sig)
         await wait_until(pilot, lambda: app.recovery.signalled == sig)
         await pilot.pause()
-    assert app.return_code == 128 + sig
+        # written at once: a SIGKILL after the SIGTERM (a shutdown) loses nothing
+        assert list(paths.recovery_dir().glob("*.json"))
+        if sig == signal.SIGTERM:  # the app asks, as ctrl+q does (tui/files.py)
+            assert "SIGTERM" in str(app.screen.query_one("Label").render())
+    if sig == signal.SIGHUP:
+        assert app.return_code == 128 + sig
     assert song_file.read_text() == on_disk  # the user's file is untouched
     rec_dir = paths.recovery_dir()
     files = list(rec_dir.glob("*.json"))
@@ -93,7 +106,9 @@ async def test_autosave_after_idle_seconds(song_file, monkeypatch):
         rec = recovery.find(key)
         assert rec is not None
         assert rec.restore()[1].blocks == app.doc.song.blocks
-        await pilot.press("ctrl+q", "ctrl+q")  # quit without saving: on purpose
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        await pilot.press("ctrl+q")  # asked twice: quit without saving, on purpose
     assert not (paths.recovery_dir() / f"{key}.json").exists()
 
 
@@ -139,15 +154,15 @@ async def test_kit_editor_load_of_a_hostile_kit_keeps_the_app(song_file, tmp_pat
         await pilot.pause()
         await pilot.press(*"huge.toml", "enter")
         await pilot.pause()
-        assert app.is_running and app.doc.revision == rev
+        assert app.is_running and app.doc.revision == rev, app.message
         assert "huge.toml: invalid TOML: a number is too long" in app.message
         # any exception out of a load: one line, the app runs on
-        import tui.kit_editor as ke
+        import tui.files
 
         def explode(*a, **k):
             raise RuntimeError("decoder\nexploded")
 
-        monkeypatch.setattr(ke, "load_kit_report", explode)
+        monkeypatch.setattr(tui.files, "load_kit_report", explode)
         await pilot.press("o")
         await pilot.pause()
         await pilot.press(*"huge.toml", "enter")
@@ -164,12 +179,12 @@ async def test_read_only_song_asks_before_it_is_replaced(song_file):
         await pilot.press("ctrl+s")
         await pilot.pause()
         assert "read-only" in str(app.screen.query_one("Label").render())
-        await pilot.press("down", "enter")  # no
+        await pilot.press("enter")  # the default: no
         await pilot.pause()
         assert song_file.read_text() == before and app.doc.dirty
         await pilot.press("ctrl+s")
         await pilot.pause()
-        await pilot.press("enter")  # yes, replace it
+        await pilot.press("y")  # yes, replace it
         await wait_until(pilot, lambda: not app.doc.dirty)
     assert song_file.read_text() != before
 
@@ -191,14 +206,14 @@ async def test_outside_sound_asks_and_shows_the_path(song_file, tmp_path, monkey
         await pilot.press(*"other.toml", "enter")
         await pilot.pause()
         assert str(key) in str(app.screen.query_one("Label").render())
-        await pilot.press("down", "enter")  # no
+        await pilot.press("enter")  # the default: no
         await pilot.pause()
         assert app.doc.kit.path != other.resolve()
         await pilot.press("o")
         await pilot.pause()
         await pilot.press(*"other.toml", "enter")
         await pilot.pause()
-        await pilot.press("enter")  # yes
+        await pilot.press("y")  # yes
         await pilot.pause()
         assert app.doc.kit.path == other.resolve()
         assert str(key) in app.doc.kit.accepted_outside
