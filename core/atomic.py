@@ -27,7 +27,12 @@ from core.errors import DrumtutorError
 
 class SaveError(DrumtutorError, OSError):
     """A file could not be saved; the previous file is untouched. Also an ``OSError``, so
-    callers that catch the system's error keep working."""
+    callers that catch the system's error keep working (``strerror`` is the message)."""
+
+    def __init__(self, message: str, file=None, where=None):
+        super().__init__(message, file, where)
+        self.strerror = message
+        self.filename = file
 
 
 class ReadOnlyTarget(SaveError):

@@ -75,6 +75,11 @@ class RecoveryGuard:
 
     # ---- start / stop -------------------------------------------------------------------
     def start(self) -> None:
+        from core.atomic import clean_stale_temps
+
+        # Temp files of saves killed midway (this or an earlier run) go at the next start.
+        for p in {self.app.doc.song_path, self.app.doc.kit.path} - {None}:
+            clean_stale_temps(Path(p).parent)
         other = recovery.lock(self.key)
         if other is not None:
             self.app.status(f"another drumtutor (pid {other}) has this file open: saves of "

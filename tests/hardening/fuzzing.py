@@ -37,6 +37,9 @@ class Workspace:
         (self.root / "songs").mkdir()
         self.kit_path = kits / "fuzz.toml"
         self.song_path = self.root / "songs" / "fuzz.toml"
+        # the drummer's segments, so the real drummer.wrl seed resolves its Inline files
+        shutil.copytree(ROOT / "core" / "hanim" / "drummer" / "segments",
+                        self.root / "segments")
         self.wrl_path = self.root / "fuzz.wrl"
         self._kit = None
 
@@ -177,7 +180,8 @@ def seeds(reader: str) -> list[bytes]:
         return real + _HOSTILE_SONGS
     if reader == "vrml":
         seg = sorted((ROOT / "core" / "hanim" / "drummer" / "segments").glob("*.wrl"))
-        real = [p.read_bytes() for p in seg[:6]]
+        real = [(ROOT / "core" / "hanim" / "drummer" / "drummer.wrl").read_bytes()]
+        real += [p.read_bytes() for p in seg[:6]]
         import gzip
 
         real.append(gzip.compress(real[0]))
