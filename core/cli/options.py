@@ -30,13 +30,20 @@ def _number(args, name: str, option: str, lo: float, hi: float, lo_open: bool = 
     v = getattr(args, name, None)
     if v is None:
         return
-    low = ("positive" if lo == 0 else f"> {lo:g}") if lo_open else f">= {lo:g}"
-    if not math.isfinite(v):
-        raise _bad(args, option, f"{v}: must be a number, {low} and at most {hi:g}")
-    if v < lo or (lo_open and v == lo):
-        raise _bad(args, option, f"{v:g}: must be {low}")
-    if v > hi:
-        raise _bad(args, option, f"{v:g}: must be at most {hi:g}")
+    finite = math.isfinite(v)
+    if finite and (lo < v or (v == lo and not lo_open)) and v <= hi:
+        return
+    span = f"{lo:g}..{hi:g}"
+    if lo_open:
+        want = "positive" if lo == 0 else f"> {lo:g}"
+        if finite and v > hi:
+            want = f"at most {hi:g}"
+    elif lo == 0:
+        want = ">= 0" if not finite or v < lo else f"at most {hi:g}"
+    else:
+        want = span
+    # the house form: FILE: --option VALUE: must be ...
+    raise _bad(args, f"{option} {v:g}", f"must be {want}")
 
 
 def check_options(args) -> None:
@@ -56,4 +63,4 @@ def check_options(args) -> None:
         except ValueError:
             values = []
         if len(values) == 2 and not all(math.isfinite(v) and abs(v) <= 3600 for v in values):
-            raise _bad(args, "--orbit", f"{orbit!r}: degrees must be finite numbers")
+            raise _bad(args, f"--orbit {orbit}", "degrees must be finite numbers")

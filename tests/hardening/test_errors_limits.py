@@ -139,7 +139,7 @@ def test_bad_options_are_one_line_before_any_work(tmp_path, args, where):
     args = [str(a).replace("OUT", str(tmp_path / "out")) for a in args]
     rc, out, err = cli(*args)
     assert_one_line_error(rc, out, err)
-    assert f"{SONG}: {where}: " in err, err
+    assert f"{SONG}: {where} " in err and "must be " in err, err
     assert not list(tmp_path.iterdir())
 
 
