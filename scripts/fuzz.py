@@ -79,9 +79,9 @@ def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None
         import atheris
 
         with atheris.instrument_imports(include=["core"]):
-            import core.audio.samples  # noqa: F401
-            import core.hanim.loader  # noqa: F401
-            import core.kit.files  # noqa: F401
+            import core.audio.samples
+            import core.hanim.loader
+            import core.kit.files
             import core.song.files  # noqa: F401
         # libFuzzer: -runs bounds the inputs, -max_total_time the seconds; inputs up to
         # 64 KiB (real kits and songs are a few KiB); a hung input fails after 20 s.

@@ -145,7 +145,7 @@ class RecoveryGuard:
         except Exception as exc:  # noqa: BLE001 - autosave must never end the app
             try:
                 self.app.status(f"autosave failed: {exc}", error=True)
-            except Exception:  # noqa: BLE001 - the app may be shutting down
+            except Exception:  # noqa: BLE001, S110 - the app may be shutting down
                 pass
             return None
         self._written_revision = doc.revision

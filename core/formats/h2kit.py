@@ -25,6 +25,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from core import confine
 from core.formats.h2common import (
     H2Instrument,
     HydrogenError,
@@ -108,6 +109,12 @@ def levels_of(ins: H2Instrument, folder: Path, imp: KitImport) -> list[DynamicLe
     layers = sorted(ins.layers, key=lambda ly: (ly.vmin, ly.vmax))
     for ly in layers:
         src = folder / ly.filename
+        # A drumkit's samples lie in its folder (docs/decisions/0011): a name with '..',
+        # an absolute one or a link leading out is not read, nor later copied.
+        if confine.name_problem(ly.filename) or not confine.inside(src, folder):
+            imp.lines.append(f"{ins.name}: sample {ly.filename!r} lies outside the drumkit's "
+                             "folder: layer left out")
+            continue
         if not src.is_file():
             imp.lines.append(f"{ins.name}: sample {ly.filename!r} not found: layer left out")
             continue
@@ -125,6 +132,8 @@ def levels_of(ins: H2Instrument, folder: Path, imp: KitImport) -> list[DynamicLe
                              f"{Path(out[-1].sound).name!r}: left out")
             continue
         out.append(DynamicLevel(str(src.resolve()), lo, hi))
+        # the user asked for this import: saving copies these files into the kit's folder
+        imp.kit.accepted_outside = imp.kit.accepted_outside | {out[-1].sound}
     if out:
         out[-1].vmax = 128  # the loudest level takes every velocity above it
     return out

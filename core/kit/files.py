@@ -414,6 +414,8 @@ def save_kit(kit: Kit, path: str | Path, source_dir: str | Path | None = None,
 def _save_source(kit: Kit, src_dir: Path | None, sound: str, path: Path,
                  where: str) -> Path | None:
     """The file a sound is copied from, confined; None when it is missing."""
+    if sound in kit.accepted_outside and Path(sound).is_absolute():
+        return Path(sound) if _readable_file(Path(sound)) else None  # an import's file
     if src_dir is None:
         return None
     try:

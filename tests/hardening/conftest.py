@@ -66,4 +66,4 @@ def assert_one_line_error(rc, out, err):
 
 
 # The app tests here use the TUI tests' song folder and their asyncio runner.
-from tests.tui.conftest import pytest_pyfunc_call, song_file  # noqa: E402, F401
+from tests.tui.conftest import pytest_pyfunc_call, song_file  # noqa: F401

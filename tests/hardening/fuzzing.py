@@ -142,9 +142,9 @@ _HOSTILE_KITS = [
     b'format_version = 1\nname = "x"\nversion = ' + b"9" * 5000 + b"\n",
     b'format_version = 1\nname = "x"\n[throne]\nposition = [1' + b"0" * 400 + b", 0, 0]\n",
     b'format_version = 1\nname = "x"\n' + b"a = [" * 2000 + b"]" * 2000 + b"\n",
-    b'format_version = 1\nname = "x"\n[[parts]]\nid = "s"\ntype = "snare"\nparent = "floor"\n'
+    (b'format_version = 1\nname = "x"\n[[parts]]\nid = "s"\ntype = "snare"\nparent = "floor"\n'
     b'[[parts.hitpoints]]\nname = "head"\nkind = "tip"\nlevels = [{ sound = "/etc/shadow", '
-    b'velocity = [1, 128] }, { sound = "../../x.wav", velocity = [1, 2] }]\n',
+    b'velocity = [1, 128] }, { sound = "../../x.wav", velocity = [1, 2] }]\n'),
     b"\xff\xfe not utf-8",
 ]
 
@@ -152,13 +152,13 @@ _HOSTILE_SONGS = [
     b'format_version = 1\ntitle = "t"\nkit = "../kits/fuzz.toml"\nmeter = "4/4"\ntempo = 1e400\n',
     b'format_version = 1\ntitle = "t"\nkit = "/etc/passwd"\nmeter = "4/4"\ntempo = 100\n',
     b'format_version = 1\ntitle = "t"\nkit = "' + b"k" * 5000 + b'"\nmeter = "4/4"\ntempo = 100\n',
-    b'format_version = 1\ntitle = "t"\nkit = "x"\nmeter = "4/4"\ntempo = 100\n[[blocks]]\n'
-    b'length = 32\n[blocks.notes]\n"a\\nb" = ["0:1"]\n"snare/head" = ["99999999999:1"]\n',
+    (b'format_version = 1\ntitle = "t"\nkit = "x"\nmeter = "4/4"\ntempo = 100\n[[blocks]]\n'
+    b'length = 32\n[blocks.notes]\n"a\\nb" = ["0:1"]\n"snare/head" = ["99999999999:1"]\n'),
 ]
 
 _HOSTILE_VRML = [
-    b"#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0,"
-    b" 0 1 0] } coordIndex [0 1 99999999999999999999 -1] } }\n",
+    (b"#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0,"
+    b" 0 1 0] } coordIndex [0 1 99999999999999999999 -1] } }\n"),
     b'#VRML V2.0 utf8\nInline { url "/etc/passwd" }\n',
     b'#VRML V2.0 utf8\nInline { url "../../outside.wrl" }\n',
     b"#VRML V2.0 utf8\n" + b"Group { children [ " * 3000 + b"] }" * 3000,

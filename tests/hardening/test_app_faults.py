@@ -128,7 +128,7 @@ async def test_crash_writes_recovery(song_file):
 
 
 async def test_second_instance_on_the_same_file_is_warned(song_file):
-    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])  # noqa: ASYNC220
     try:
         d = paths.recovery_dir()
         d.mkdir(parents=True, exist_ok=True)
