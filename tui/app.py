@@ -106,6 +106,8 @@ class DrumtutorApp(App):
         self.view_options: dict = {}
         self.files = Files(self)
         self.practice = Practice(self)
+        self.recovery = None  # tui/recovery.py
+        self.quitting_without_saving = False
         self.mode = "song"
         self.message = ""
         self.strokes: list = []
@@ -187,6 +189,11 @@ class DrumtutorApp(App):
         self.refresh_header()
         self.status("; ".join(self._notices) if self._notices else
                     "F1 song editor · F2 kit editor · Space strikes a cell · F5 plays")
+        # Autosave, restore offer, SIGHUP, and a recovery written before SIGTERM's question.
+        from tui.recovery import RecoveryGuard
+
+        self.recovery = RecoveryGuard(self)
+        self.recovery.start()
         if want_view:
             self._preparing = (time.monotonic(), self.message)
             self._preparing_timer = self.set_interval(0.5, self._show_preparing)
@@ -246,6 +253,8 @@ class DrumtutorApp(App):
             view.worker.zoom(factor)
 
     def on_unmount(self) -> None:
+        if self.recovery is not None:
+            self.recovery.stop()
         try:
             asyncio.get_running_loop().remove_signal_handler(signal.SIGTERM)
         except (NotImplementedError, RuntimeError, ValueError):
@@ -431,6 +440,7 @@ class DrumtutorApp(App):
     def action_quit_app(self) -> None:
         """Quit; with unsaved edits, ask first (ctrl+q again: quit without saving)."""
         if isinstance(self.screen, QuitScreen):
+            self.quitting_without_saving = True  # asked twice: the recovery goes too
             self.exit()
             return
         if len(self.screen_stack) > 1:

@@ -14,8 +14,9 @@ from core import paths
 def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
             kit_path: str | None = None, max_fps: float | None = None,
             low_bandwidth: bool | None = None) -> int:
+    from core.kit.files import KitFileError
     from core.loading import file_kind, new_song_at, open_song_or_kit
-    from core.song.files import MissingKit
+    from core.song.files import MissingKit, OutsideKit
 
     figure = None
     if drummer:  # a bad figure is refused before anything else opens
@@ -32,7 +33,15 @@ def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
         kind = "song"
     else:
         try:
-            kit, song, warnings = open_song_or_kit(source, kit_path)
+            try:
+                kit, song, warnings = open_song_or_kit(source, kit_path)
+            except (OutsideKit, KitFileError) as exc:
+                # A path outside where it may lie: used only when the user, shown it,
+                # says so (docs/decisions/0011).
+                if not tty or not (isinstance(exc, OutsideKit) or exc.only_outside) \
+                        or not ask_outside(exc):
+                    raise
+                kit, song, warnings = open_song_or_kit(source, kit_path, accept_outside=True)
         except MissingKit as exc:
             if not tty:
                 raise
@@ -72,6 +81,20 @@ def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
         if transport is not None:
             transport.close()
     return 0
+
+
+def ask_outside(exc, ask=input, say=print) -> bool:
+    """Shows the paths that lead outside their folder and asks whether to use them."""
+    paths_shown = [exc.path] if getattr(exc, "path", None) else [
+        p.path for p in getattr(exc, "outside", []) if p.path is not None]
+    say(f"drumtutor: {exc}")
+    for p in paths_shown:
+        say(f"  outside path: {p}")
+    try:
+        answer = ask("Use it anyway? (y: use it this time, Enter: no) ").strip().lower()
+    except EOFError:
+        return False
+    return answer in ("y", "yes")
 
 
 def view_settings(graphics: str | None, max_fps: float | None, low_bandwidth: bool | None,
