@@ -10,6 +10,7 @@ from __future__ import annotations
 import asyncio
 import math
 import signal
+import time
 from pathlib import Path
 from typing import ClassVar
 
@@ -115,6 +116,8 @@ class DrumtutorApp(App):
         self.view_options: dict = {}
         self.files = Files(self)
         self.practice = Practice(self)
+        self.recovery = None  # tui/recovery.py
+        self.quitting_without_saving = False
         self.mode = "song"
         self.message = ""
         self.strokes: list = []
@@ -127,6 +130,8 @@ class DrumtutorApp(App):
         self._selected_part = ROOT_ID
         self._play_step: tuple[int, int] | None = None
         self.deriver: Deriver | None = None
+        self._preparing: tuple[float, str] | None = None  # (since, status before) while loading
+        self._preparing_line = ""
         self.camera = CAMERAS[0]
         self._orbit = list(DEFAULT_ORBIT)
         self._zoom = DEFAULT_ZOOM
@@ -195,6 +200,31 @@ class DrumtutorApp(App):
         self._fit(self.size.width, self.size.height)
         self.status("; ".join(self._notices) if self._notices else
                     "? lists every key · F1 song · F2 kit · Space strikes a cell · F5 plays")
+        # Autosave, restore offer, SIGHUP, and a recovery written before SIGTERM's question.
+        from tui.recovery import RecoveryGuard
+
+        self.recovery = RecoveryGuard(self)
+        self.recovery.start()
+        if want_view:
+            self._preparing = (time.monotonic(), self.message)
+            self._preparing_timer = self.set_interval(0.5, self._show_preparing)
+            self._show_preparing()
+
+    def _show_preparing(self) -> None:
+        """A progress line until the drummer's first performance is ready (on a first
+        start numba compiles the motion kernels, ~10 s); the grid works meanwhile."""
+        if self._preparing is None or len(self.screen_stack) > 1:
+            return  # done, or a prompt is open (the status line is under it)
+        started, before = self._preparing
+        if self.performance is not None or self.message not in (before, self._preparing_line):
+            self._preparing = None  # ready, or another message took the line
+            self._preparing_timer.stop()
+            if self.performance is not None and self.message == self._preparing_line:
+                self.status(before)
+            return
+        self._preparing_line = (f"{before} · preparing the drummer "
+                                f"{time.monotonic() - started:.0f} s…")
+        self.status(self._preparing_line)
 
     def _start_view(self) -> None:
         view = self.view
@@ -234,6 +264,8 @@ class DrumtutorApp(App):
             view.worker.zoom(factor)
 
     def on_unmount(self) -> None:
+        if self.recovery is not None:
+            self.recovery.stop()
         try:
             asyncio.get_running_loop().remove_signal_handler(signal.SIGTERM)
         except (NotImplementedError, RuntimeError, ValueError):
@@ -385,6 +417,7 @@ class DrumtutorApp(App):
             self.sticking_revision = message.revision
             self.grid.set_sticking(self.strokes, message.revision)
             self._request_frame()
+            self._show_preparing()
 
     def action_undo(self) -> None:
         label = self.doc.undo()
@@ -436,6 +469,7 @@ class DrumtutorApp(App):
     def action_quit_app(self) -> None:
         """Quit; with unsaved edits, ask first (ctrl+q again: quit without saving)."""
         if isinstance(self.screen, QuitScreen):
+            self.quitting_without_saving = True  # asked twice: the recovery goes too
             self.exit()
             return
         if len(self.screen_stack) > 1:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core import limits
 from core.atomic import atomic_writer, write_bytes_atomic
 from core.audio.mixer import Events, Mixer, VoiceBank
 from core.audio.schedule import Program, Score
@@ -70,6 +71,9 @@ def render(bank: VoiceBank, score: Score, tempo: float | None = None, block: int
     events, start, end = render_events(bank, score, tempo, block, loops, metronome, count_in)
     mixer = Mixer(bank, engine="numpy")
     total = max(end, mixer.end_of(events))
+    # Refused before the buffer is allocated (float32 stereo: 8 bytes a frame).
+    limits.check_seconds(total / bank.rate, limits.MAX_AUDIO_SECONDS, "the audio",
+                         where="render")
     step = int(PROGRESS_BLOCK_S * bank.rate) if progress else total
     out = np.zeros((total, 2), np.float32)
     e = 0
@@ -104,6 +108,9 @@ def render_to_wav(path: str | Path, bank: VoiceBank, score: Score, tempo: float 
     events, start, end = render_events(bank, score, tempo, block, loops, metronome, count_in)
     mixer = Mixer(bank, engine="numpy")
     total = max(end, mixer.end_of(events))
+    # Streamed (memory stays flat), but the file grows 172 KiB a second: refused up front.
+    limits.check_seconds(total / bank.rate, limits.MAX_WAV_SECONDS, "the audio",
+                         where="render")
     buf = np.zeros((block_frames, 2), np.float32)
     with atomic_writer(path) as fh:
         with wave.open(fh, "wb") as w:
