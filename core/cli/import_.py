@@ -46,16 +46,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--map", choices=("auto", "gm", "td11"), default="auto",
                    help="MIDI pitch map (default: TD-11 when the file has its hi-hat edge "
                         "notes, else General MIDI)")
+    p.add_argument("--force", action="store_true",
+                   help="let the kit saved beside the song (OUT-kit.toml) replace one there")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="list every note not placed (default: the first few of each reason)")
     p.set_defaults(func=run)
 
 
-def kit_file_beside(out: Path) -> Path:
-    return out.with_name(out.stem + "-kit.toml")
+def kit_file_beside(out: Path, force: bool = False) -> Path:
+    """Where a converted Hydrogen kit goes: ``OUT-kit.toml``. The user named OUT, not this
+    file, so an existing one is kept unless --force says otherwise."""
+    kit = out.with_name(out.stem + "-kit.toml")
+    if kit.exists() and not force:
+        raise DrumtutorError("exists: the imported kit would replace it (--force replaces "
+                             "it, or choose another -o)", kit)
+    return kit
 
 
-def target_kit(spec: str | None, out: Path):
+def target_kit(spec: str | None, out: Path, force: bool = False):
     """(kit, lines): ours loaded, or a Hydrogen kit converted and saved beside ``out``."""
     from core.formats import h2kit
     from core.kit.files import load_kit
@@ -69,7 +77,7 @@ def target_kit(spec: str | None, out: Path):
         return load_kit(spec), []
     imp = h2kit.read(spec)
     try:
-        lines = save_kit_import(imp, kit_file_beside(out))
+        lines = save_kit_import(imp, kit_file_beside(out, force))
     finally:
         imp.close()
     return imp.kit, lines
@@ -86,19 +94,20 @@ def save_kit_import(imp, path: Path) -> list[str]:
     return [head, *imp.lines] + [f"warning: {w}" for w in warnings]
 
 
-def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "auto"):
+def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "auto",
+                force: bool = False):
     """(song, kit, report, lines) of a MIDI file or a Hydrogen song."""
     suffix = path.suffix.lower()
     if suffix in MIDI_SUFFIXES:
         from core.formats import midi
 
-        kit, lines = target_kit(kit_spec, out)
+        kit, lines = target_kit(kit_spec, out, force)
         song, report = midi.read(path, kit, pitch_map)
         return song, kit, report, lines
     if suffix in GROOVE_SUFFIXES:
         from core.formats import groovescribe
 
-        kit, lines = target_kit(kit_spec, out)
+        kit, lines = target_kit(kit_spec, out, force)
         try:
             text = path.read_text(encoding="utf-8", errors="replace")[:1_000_000]
         except OSError as exc:
@@ -112,12 +121,12 @@ def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "a
         from core.formats import h2song
 
         if kit_spec is not None:
-            kit, lines = target_kit(kit_spec, out)
+            kit, lines = target_kit(kit_spec, out, force)
             song, _, report = h2song.read(path, kit)
             return song, kit, report, lines
         song, imp, report = h2song.read(path)
         try:
-            lines = save_kit_import(imp, kit_file_beside(out))
+            lines = save_kit_import(imp, kit_file_beside(out, force))
         finally:
             imp.close()
         report.remarks = [r for r in report.remarks if not r.startswith("kit ")]
@@ -132,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
     if is_groove_url(args.file):
         from core.formats import groovescribe
 
-        kit, lines = target_kit(args.kit, args.output)
+        kit, lines = target_kit(args.kit, args.output, args.force)
         song, report = groovescribe.read(args.file, kit, "groove URL")
         return _save(song, kit, report, lines, args)
     path = Path(args.file)
@@ -151,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if not path.is_file():
         raise DrumtutorError("file not found", path)
-    song, kit, report, lines = import_song(path, args.kit, args.output, args.map)
+    song, kit, report, lines = import_song(path, args.kit, args.output, args.map, args.force)
     return _save(song, kit, report, lines, args)
 
 

@@ -244,3 +244,22 @@ def test_side_by_side_with_h2cli_every_onset_within_1ms(tmp_path, monkeypatch):
     _, imp, report = h2song.read(tmp_path / "impulse.h2song")
     imp.close()
     assert c["h2_unmatched"] <= report.reported
+
+
+@pytest.mark.skipif(not SONGS, reason=NO_DATA)
+def test_the_kit_beside_the_song_is_never_replaced_unasked(tmp_path):
+    song = H2 / "demo_songs" / "GM_kit_demo1.h2song"
+    out = tmp_path / "demo.toml"
+    kit = tmp_path / "demo-kit.toml"
+    kit.write_text("the user's own kit")
+
+    def imp(*extra):
+        return subprocess.run([sys.executable, "-m", "core.cli", "import", str(song), "-o",
+                               str(out), *extra], cwd=ROOT, capture_output=True, text=True,
+                              check=False)
+    r = imp()
+    assert r.returncode == 1 and "exists" in r.stderr and kit.read_text() == "the user's own kit"
+    assert not out.exists()
+    r = imp("--force")
+    assert r.returncode == 0, r.stderr
+    assert load_song(out)[1].name == "GMRockKit"
