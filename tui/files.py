@@ -22,12 +22,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 from core import paths
+from core.atomic import ReadOnlyTarget
 from core.document import ReplaceKit
 from core.errors import DrumtutorError
-from core.kit.files import load_kit, load_kit_report, save_kit
+from core.kit.files import KitFileError, load_kit, load_kit_report, save_kit
 from core.kit.model import Kit, Part, sounds_dir_for
 from core.loading import empty_song, file_kind, open_song_or_kit
-from core.song.files import save_song
+from core.song.files import OutsideKit, save_song
+from tui.guard import ask_outside, load_error
 from tui.prompts import ChoiceScreen, ConfirmScreen, PathScreen
 
 Then = Callable[[], None] | None
@@ -184,12 +186,18 @@ class Files:
             "open a song or a kit (.toml):", _folder_of(self.doc.song_path), self._open,
             must_exist=True))
 
-    def _open(self, path: Path) -> None:
+    def _open(self, path: Path, accept_outside: bool = False) -> None:
         try:
             kind = file_kind(path)
-            kit, song, warnings = open_song_or_kit(path)
-        except DrumtutorError as exc:
-            self.app.status(str(exc), error=True)
+            kit, song, warnings = open_song_or_kit(path, accept_outside=accept_outside)
+        except (OutsideKit, KitFileError) as exc:
+            if not accept_outside and (isinstance(exc, OutsideKit) or exc.only_outside):
+                ask_outside(self.app, exc, lambda: self._open(path, True))
+            else:
+                self.app.status(str(exc), error=True)
+            return
+        except Exception as exc:  # noqa: BLE001 - any failure of a load keeps the app
+            self.app.status(load_error(exc, path), error=True)
             return
         self.doc.reset(kit, song, path.resolve() if kind == "song" else None)
         note = " (a template: saving asks for a new name)" if is_template(path) else ""
@@ -229,15 +237,20 @@ class Files:
         others = [kit_path] if kit_path is not None else []
         self._checked_target(path, others, lambda: self._write_song(path, kit_path, then), own)
 
-    def _write_song(self, path: Path, kit_path: Path | None, then: Then) -> None:
+    def _write_song(self, path: Path, kit_path: Path | None, then: Then,
+                    replace_readonly: bool = False) -> None:
         kit, song = self.doc.snapshot()
         warnings: list[str] = []
         try:
             if kit_path is not None:
                 # An edited (or new) kit is saved beside the song, so the song never
                 # refers to a kit file that lacks the edits (the shipped kit stays as is).
-                warnings += save_kit(kit, kit_path)
-            warnings += save_song(song, path, kit)
+                warnings += save_kit(kit, kit_path, replace_readonly=replace_readonly)
+            warnings += save_song(song, path, kit, replace_readonly=replace_readonly)
+        except ReadOnlyTarget as exc:  # asked, not silently replaced (issue 13)
+            self._ask(f"{shown(exc.path)} is read-only: replace it anyway?",
+                      lambda: self._write_song(path, kit_path, then, True), "replace it")
+            return
         except DrumtutorError as exc:
             self.app.status(str(exc), error=True)
             return
@@ -283,11 +296,17 @@ class Files:
         self._ask_path("load another kit for the song (.toml):",
                        shown(current) if current else "", self._open_kit, must_exist=True)
 
-    def _open_kit(self, path: Path) -> None:
+    def _open_kit(self, path: Path, accept_outside: bool = False) -> None:
         try:
-            load = load_kit_report(path)
-        except DrumtutorError as exc:
-            self.app.status(str(exc), error=True)
+            load = load_kit_report(path, accept_outside)
+        except KitFileError as exc:
+            if exc.only_outside and not accept_outside:
+                ask_outside(self.app, exc, lambda: self._open_kit(path, True))
+            else:
+                self.app.status(str(exc), error=True)
+            return
+        except Exception as exc:  # noqa: BLE001 - any failure of a load keeps the app
+            self.app.status(load_error(exc, path), error=True)
             return
         if self.app.apply(ReplaceKit(load.kit)) and load.warnings:
             self.app.status(f"{self.app.message}; {len(load.warnings)} warning(s): "
@@ -310,10 +329,14 @@ class Files:
         own = {Path(self.doc.kit.path).resolve()} if self.doc.kit.path else set()
         self._checked_target(path, [], lambda: self._write_kit(path), own)
 
-    def _write_kit(self, path: Path) -> None:
+    def _write_kit(self, path: Path, replace_readonly: bool = False) -> None:
         kit = self.doc.snapshot()[0]
         try:
-            warnings = save_kit(kit, path)
+            warnings = save_kit(kit, path, replace_readonly=replace_readonly)
+        except ReadOnlyTarget as exc:  # asked, not silently replaced (issue 13)
+            self._ask(f"{shown(exc.path)} is read-only: replace it anyway?",
+                      lambda: self._write_kit(path, True), "replace it")
+            return
         except DrumtutorError as exc:
             self.app.status(str(exc), error=True)
             return
@@ -340,6 +363,7 @@ class Files:
             if oid == "save":
                 self.save(then=self.app.exit)
             elif oid == "discard":
+                self.app.quitting_without_saving = True
                 self.app.exit()
             else:
                 self.app.status("kept working")
