@@ -25,6 +25,16 @@ their pedals, the seat under the pelvis. The stick on the part it strikes is mea
 with a contact allowance around each impact (see ``contacts``): there the tip rests on the
 head (and for an edge stroke the shaft on the rim or edge), so only what goes deeper
 counts.
+
+Use (avoidance and repair need no more than this)::
+
+    model = CollisionModel.build(rig, kit)          # ~2 ms; once per (rig, kit)
+    part, trim = model.contacts(strokes, times)     # the impacts' contact allowance
+    pen = model.penetrations(poses, part, trim)     # (F, P) float32 metres
+    arms = model.pairs_where(body_kinds=("fore", "hand", "stick"), kit_roles="*")
+    worst = pen[:, arms].max(axis=1)                # per frame; model.pair_names says which
+
+``forward_many(rig, poses)`` is the batched forward kinematics underneath.
 """
 from __future__ import annotations
 
