@@ -233,10 +233,10 @@ def check_motion_bench() -> None:
 
 
 if __name__ == "__main__":
-    check_motion_bench()
-    print()
-    timeline_bench()
+    timeline_bench()  # first: it times the drummer's set-up before anything caches it
     print()
     plan_bench()
     print()
     arm_methods_bench()
+    print()
+    check_motion_bench()
