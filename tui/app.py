@@ -222,8 +222,9 @@ class DrumtutorApp(App):
             if self.performance is not None and self.message == self._preparing_line:
                 self.status(before)
             return
-        self._preparing_line = (f"{before} · preparing the drummer "
-                                f"{time.monotonic() - started:.0f} s…")
+        # First on the line, which is cut to the terminal's width.
+        self._preparing_line = (f"preparing the drummer {time.monotonic() - started:.0f} s… · "
+                                f"{before}")
         self.status(self._preparing_line)
 
     def _start_view(self) -> None:

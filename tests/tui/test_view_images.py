@@ -137,7 +137,7 @@ async def test_a_progress_line_until_the_drummer_is_ready(rock):
     async with app.run_test(size=SIZE) as pilot:
         # Shown from the start (the grid works meanwhile), gone once the drummer is ready.
         assert "preparing the drummer" in app._preparing_line
-        before = app._preparing_line.split(" · preparing the drummer")[0]
+        before = app._preparing_line.split(" s… · ", 1)[1]
         await wait_until(pilot, lambda: app.performance is not None)
         await wait_until(pilot, lambda: "preparing" not in app.message)
         assert app.message == before  # the line as it was
