@@ -1,6 +1,8 @@
 """``make fuzz``: coverage-guided fuzzing of every reader with atheris (libFuzzer).
 
-    python scripts/fuzz.py [--reader kit|song|song+kit|vrml|sample|all] [--runs N]
+    python scripts/fuzz.py [--reader kit|song|song+kit|vrml|sample|midi|hydrogen-kit|
+                                     groovescribe|all]
+                           [--runs N]
                            [--seconds S] [--out out/fuzz]
 
 Each reader runs in its own process from a seed corpus (tests/hardening/fuzzing.py: the
@@ -29,7 +31,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-READERS = ["kit", "song", "song+kit", "vrml", "sample"]
+READERS = ["kit", "song", "song+kit", "vrml", "sample", "midi", "hydrogen-kit", "groovescribe"]
 
 
 def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None:

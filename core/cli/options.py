@@ -43,7 +43,8 @@ def _number(args, name: str, option: str, lo: float, hi: float, lo_open: bool = 
     else:
         want = span
     # the house form: FILE: --option VALUE: must be ...
-    raise _bad(args, f"{option} {v:g}", f"must be {want}")
+    shown = str(v) if isinstance(v, int) else f"{v:g}"
+    raise _bad(args, f"{option} {shown}", f"must be {want}")
 
 
 def check_options(args) -> None:

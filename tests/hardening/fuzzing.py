@@ -99,12 +99,37 @@ def target_sample(ws: Workspace, data: bytes) -> None:
     load_sound(p, 44100)
 
 
+def target_midi(ws: Workspace, data: bytes) -> None:
+    from core.formats.midi import read
+
+    p = ws.root / "fuzz.mid"
+    p.write_bytes(data)
+    read(p, ws.default_kit)
+
+
+def target_hydrogen_kit(ws: Workspace, data: bytes) -> None:
+    from core.formats.h2kit import read
+
+    p = ws.root / "h2" / "Tiny" / "drumkit.xml"
+    p.write_bytes(data)
+    read(p).close()
+
+
+def target_groovescribe(ws: Workspace, data: bytes) -> None:
+    from core.formats.groovescribe import read
+
+    read(data.decode("utf-8", "replace"), ws.default_kit)
+
+
 TARGETS: dict[str, Callable[[Workspace, bytes], None]] = {
     "kit": target_kit,
     "song": target_song,
     "song+kit": target_song_with_kit,
     "vrml": target_vrml,
     "sample": target_sample,
+    "midi": target_midi,
+    "hydrogen-kit": target_hydrogen_kit,
+    "groovescribe": target_groovescribe,
 }
 
 
@@ -191,10 +216,76 @@ def seeds(reader: str) -> list[bytes]:
         return [_small_wav(), _small_wav(200, 48000, 2), cut,
                 b"RIFF\xff\xff\xff\x7fWAVEfmt ", b"fLaC\x00\x00\x00\x22" + b"\x00" * 40,
                 b"OggS" + b"\x00" * 60, b"ID3\x04\x00\x00\x00\x00\x00\x00" + b"\xff\xfb" * 50]
+    if reader == "midi":
+        import tempfile as tf
+
+        from core.formats.midi import write
+        from core.song.files import load_song
+
+        real = [p.read_bytes() for p in sorted(GMD.glob("*.mid"))[:3]] if GMD.is_dir() else []
+        with tf.TemporaryDirectory() as d:
+            for name in ("rock-beat", "shuffle", "waltz"):
+                song, kit = load_song(ROOT / "songs" / f"{name}.toml")
+                out = Path(d) / f"{name}.mid"
+                write(song, kit, out)
+                real.append(out.read_bytes())
+        return real + _HOSTILE_MIDI
+    if reader == "hydrogen-kit":
+        return [_tiny_drumkit_xml()] + _HOSTILE_XML
+    if reader == "groovescribe":
+        from core.formats.groovescribe import write
+        from core.song.files import load_song
+
+        real = []
+        for name in ("rock-beat", "shuffle", "waltz", "funk-16ths"):
+            song, kit = load_song(ROOT / "songs" / f"{name}.toml")
+            real.append(write(song, kit)[0].encode())
+        return real + [b"?TimeSig=99999/0&Div=0&Measures=999999999&H=|" + b"x" * 5000,
+                       b"https://x/?H=|%ZZ|&S=|o|&K=|" + b"-" * 100000 + b"|"]
     raise KeyError(reader)
 
 
+GMD = ROOT.parent / "shared" / "testdata" / "gmd"
+
+_HOSTILE_MIDI = [
+    b"MThd\x00\x00\x00\x06\x00\x00\x00\x01\x00\x60MTrk\xff\xff\xff\xff",
+    b"MThd\x00\x00\x00\x06\x00\x01\xff\xff\x00\x00",
+    b"MThd\x00\x00\x00\x06\x00\x00\x00\x01\x00\x60MTrk\x00\x00\x00\x08"
+    b"\x00\xff\x51\x03\x00\x00\x00\x00",
+]
+
+_H2_INSTRUMENT = ("<instrument><id>{i}</id><name>{n}</name><volume>0.8</volume><gain>1</gain>"
+                  "<muteGroup>-1</muteGroup><instrumentComponent><component_id>0"
+                  "</component_id><layer><filename>{f}</filename><min>0</min><max>1</max>"
+                  "</layer></instrumentComponent></instrument>")
+
+
+def _tiny_drumkit_xml(filenames=("k.wav", "s.wav", "h.wav")) -> bytes:
+    names = ("Kick", "Snare", "Hat Closed")
+    body = "".join(_H2_INSTRUMENT.format(i=i, n=n, f=f)
+                   for i, (n, f) in enumerate(zip(names, filenames, strict=True)))
+    return ('<?xml version="1.0"?><drumkit_info xmlns="http://www.hydrogen-music.org/drumkit">'
+            f"<name>Tiny</name><instrumentList>{body}</instrumentList></drumkit_info>"
+            ).encode()
+
+
+_HOSTILE_XML = [
+    _tiny_drumkit_xml(("../../../etc/passwd", "/etc/shadow", "s.wav")),
+    b'<?xml version="1.0"?><!DOCTYPE d [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;">]>'
+    b"<drumkit_info><name>&b;</name></drumkit_info>",
+    b'<?xml version="1.0"?><!DOCTYPE d [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+    b"<drumkit_info><name>&x;</name></drumkit_info>",
+    b"<drumkit_info>" + b"<a>" * 5000 + b"</a>" * 5000 + b"</drumkit_info>",
+]
+
+
 def prepare(reader: str, ws: Workspace) -> None:
-    """What a target needs beside its input (the song+kit target: a kit file to follow)."""
+    """What a target needs beside its input (the song+kit target: a kit file to follow;
+    the Hydrogen kit: its samples)."""
     if reader == "song+kit":
         ws.kit_path.write_bytes((ROOT / "kits" / "default.toml").read_bytes())
+    if reader == "hydrogen-kit":
+        folder = ws.root / "h2" / "Tiny"
+        folder.mkdir(parents=True)
+        for f in ("k.wav", "s.wav", "h.wav"):
+            (folder / f).write_bytes(_small_wav(64))

@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from tests.hardening import fuzzing
 
 # examples per reader, sized so the whole file runs in about half a minute
-EXAMPLES = {"kit": 120, "song": 150, "song+kit": 150, "vrml": 120, "sample": 120}
+EXAMPLES = {"kit": 120, "song": 150, "song+kit": 150, "vrml": 120, "sample": 120,
+            "midi": 150, "hydrogen-kit": 150, "groovescribe": 200}
 TOKENS = [b"=", b"[", b"]", b"{", b"}", b'"', b"\n", b",", b"1e999", b"nan", b"-1",
           b"9" * 30, b"[[parts]]", b"[[blocks]]", b"..", b"/", b"\x00", b"\xff", b"DEF ",
           b"USE ", b"Inline", b"coordIndex", b" [ ", b"\\u0000", b"inf"]
@@ -67,7 +68,7 @@ def test_reader_accepts_or_refuses_in_one_line(reader, workspaces):
 
 def test_the_seeds_themselves_load_or_are_refused(workspaces):
     # the real files load: a target that refused everything would prove nothing
-    for reader in ("kit", "song", "song+kit", "vrml", "sample"):
+    for reader in fuzzing.TARGETS:
         ws = fuzzing.Workspace()
         fuzzing.prepare(reader, ws)
         try:
