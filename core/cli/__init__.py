@@ -138,6 +138,15 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         return 130
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line and exit 1, not a trace
+        from core.errors import one_line
+
+        if os.environ.get("DRUMTUTOR_TRACEBACK"):
+            raise
+        print(one_line(f"drumtutor: {_subject(args)}unexpected error (a bug: please report it"
+                       f" with DRUMTUTOR_TRACEBACK=1): {type(exc).__name__}: {exc}"),
+              file=sys.stderr)
+        return 1
 
 
 def _subject(args) -> str:

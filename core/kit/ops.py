@@ -124,6 +124,10 @@ def add_part(
         parent = kit.part(parent_id)
     except KeyError:
         raise KitEditError(f"no part {parent_id!r} in the kit") from None
+    from core import limits  # the same limit as a kit file
+
+    if sum(1 for _ in kit.parts()) >= limits.MAX_PARTS:
+        raise KitEditError(f"the kit has {limits.MAX_PARTS} parts: no more")
     check_child_allowed(kit, parent, type_name)
     spec = kit.catalog.types[type_name]
     if part_id is None:
@@ -353,6 +357,12 @@ def add_hitpoint(kit: Kit, part_id: str, hitpoint: Hitpoint) -> Hitpoint:
         raise KitEditError(f"{part.id} is hardware: only pedal hitpoints may go on it")
     if part.hitpoint(hitpoint.name) is not None:
         raise KitEditError(f"{part.id} already has a hitpoint {hitpoint.name!r}")
+    from core import limits  # the same limits as a kit file (the 3D view's uniforms)
+
+    if len(part.hitpoints) >= limits.MAX_HITPOINTS_PER_PART:
+        raise KitEditError(f"{part.id} has {limits.MAX_HITPOINTS_PER_PART} hitpoints: no more")
+    if len(kit.hitpoints()) >= limits.MAX_HITPOINTS:
+        raise KitEditError(f"the kit has {limits.MAX_HITPOINTS} hitpoints: no more")
     validate_hitpoint(hitpoint)
     part.hitpoints.append(hitpoint)
     return hitpoint
@@ -381,7 +391,11 @@ def remove_hitpoint(kit: Kit, hid: str) -> Hitpoint:
 
 
 def add_level(kit: Kit, hid: str, level: DynamicLevel) -> None:
+    from core import limits
+
     _, h = get_hitpoint(kit, hid)
+    if len(h.levels) >= limits.MAX_LEVELS_PER_HITPOINT:
+        raise KitEditError(f"{hid} has {limits.MAX_LEVELS_PER_HITPOINT} levels: no more")
     validate_levels([level])
     h.levels.append(level)
     h.levels.sort(key=lambda lv: (lv.vmin, lv.vmax))

@@ -250,8 +250,8 @@ GMD = ROOT.parent / "shared" / "testdata" / "gmd"
 _HOSTILE_MIDI = [
     b"MThd\x00\x00\x00\x06\x00\x00\x00\x01\x00\x60MTrk\xff\xff\xff\xff",
     b"MThd\x00\x00\x00\x06\x00\x01\xff\xff\x00\x00",
-    b"MThd\x00\x00\x00\x06\x00\x00\x00\x01\x00\x60MTrk\x00\x00\x00\x08"
-    b"\x00\xff\x51\x03\x00\x00\x00\x00",
+    (b"MThd\x00\x00\x00\x06\x00\x00\x00\x01\x00\x60MTrk\x00\x00\x00\x08"
+    b"\x00\xff\x51\x03\x00\x00\x00\x00"),
 ]
 
 _H2_INSTRUMENT = ("<instrument><id>{i}</id><name>{n}</name><volume>0.8</volume><gain>1</gain>"
@@ -271,10 +271,10 @@ def _tiny_drumkit_xml(filenames=("k.wav", "s.wav", "h.wav")) -> bytes:
 
 _HOSTILE_XML = [
     _tiny_drumkit_xml(("../../../etc/passwd", "/etc/shadow", "s.wav")),
-    b'<?xml version="1.0"?><!DOCTYPE d [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;">]>'
-    b"<drumkit_info><name>&b;</name></drumkit_info>",
-    b'<?xml version="1.0"?><!DOCTYPE d [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
-    b"<drumkit_info><name>&x;</name></drumkit_info>",
+    (b'<?xml version="1.0"?><!DOCTYPE d [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;">]>'
+    b"<drumkit_info><name>&b;</name></drumkit_info>"),
+    (b'<?xml version="1.0"?><!DOCTYPE d [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+    b"<drumkit_info><name>&x;</name></drumkit_info>"),
     b"<drumkit_info>" + b"<a>" * 5000 + b"</a>" * 5000 + b"</drumkit_info>",
 ]
 

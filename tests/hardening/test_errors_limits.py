@@ -188,3 +188,29 @@ def test_a_copy_has_a_size_cap(tmp_path):
     with pytest.raises(confine.Outside, match="too large to copy"):
         confine.copy_file(big, tmp_path / "copy.wav", max_bytes=1000)
     assert not (tmp_path / "copy.wav").exists()
+
+
+def test_kit_edits_keep_within_the_limits(default_kit):
+    from core.kit import ops
+    from core.kit.model import Hitpoint
+
+    kit = default_kit
+    n = len(kit.part("snare").hitpoints)
+    for k in range(limits.MAX_HITPOINTS_PER_PART - n):
+        ops.add_hitpoint(kit, "snare", Hitpoint(f"x{k}", "tip", (0.0, 0.0, 0.0)))
+    with pytest.raises(ops.KitEditError, match="no more"):
+        ops.add_hitpoint(kit, "snare", Hitpoint("extra", "tip", (0.0, 0.0, 0.0)))
+
+
+def test_an_unexpected_exception_in_a_command_is_still_one_line(monkeypatch, capsys):
+    import core.cli.timeline as tl
+    from core.cli import main
+
+    def boom(args):
+        raise RuntimeError("line one\nline two")
+
+    monkeypatch.setattr(tl, "run", boom)
+    monkeypatch.delenv("DRUMTUTOR_TRACEBACK", raising=False)
+    assert main(["timeline", str(SONG)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unexpected error" in err and "line one\\nline two" in err
