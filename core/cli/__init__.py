@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         return 130
-    except Exception as exc:  # noqa: BLE001 - a bug: still one line and exit 1, not a trace
+    except Exception as exc:
         from core.errors import one_line
 
         if os.environ.get("DRUMTUTOR_TRACEBACK"):
