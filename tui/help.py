@@ -45,11 +45,15 @@ class HelpScreen(ModalScreen[None]):
         Binding("pageup", "scroll(-10)", show=False),
     ]
 
+    def __init__(self) -> None:
+        super().__init__()
+        self.tables = key_tables()
+
     def compose(self) -> ComposeResult:
         with VerticalScroll():
             yield Static(Text("Keys — Escape closes; arrows / PageDown scroll",
                               style="bold"), classes="section")
-            for table in key_tables():
+            for table in self.tables:
                 yield Static(table, classes="section")
 
     def on_mount(self) -> None:

@@ -30,7 +30,7 @@ PRACTICE = [
 
 SONG = [
     ("arrows or h j k l", "move the cursor"),
-    ("shift+arrows", "select a range across rows and steps (Escape: none)"),
+    ("shift+arrows, Escape", "select a range across rows and steps; no selection"),
     ("Home / End, w / b", "first / last step; next / previous beat (as the meter groups them)"),
     ("n / p (PageDown / PageUp)", "next / previous block (a block is at most a bar)"),
     ("Space (or mouse click)", ("strike the cell: a note at the current velocity and offset; "
@@ -41,7 +41,7 @@ SONG = [
     ("f", "fill the row (or the selection) with a note every N steps"),
     ("1 2 3 4 5", ("velocity ghost 25, soft 50, medium 75, loud 100, accent 127 "
                   "(on a selection: its notes too)")),
-    ("+ or ], - or [", "current velocity up / down by 8"),
+    ("+ = or ], - or [", "current velocity up / down by 8"),
     (", / .", "current offset a third of a step early / late (2/4, 4/4, 5/4, 7/4 only)"),
     ("e", "edit step 0 → 1 → 2 → 4 → 8: Space moves the cursor on by it"),
     ("R / L", "the note's hand set to right / left (again: automatic); the planner keeps it"),
@@ -54,6 +54,9 @@ SONG = [
     ("m, s", "mute, solo the row"),
     ("< / >", "the row's volume 10 % down / up (0..100 %; shown in the line under the grid)"),
     ("N", "the song's title"),
+    ("I", ("import: a MIDI file (played on the kit in use), a Hydrogen song (on its own kit) "
+          "or a Hydrogen drumkit by name or path; an imported song is new (ctrl+s asks for "
+          "its name)")),
 ]
 
 KIT = [
@@ -61,8 +64,8 @@ KIT = [
     ("i, a or Insert", ("add a child part (only what the catalog allows there), placed beside "
                        "its siblings")),
     ("x, d or Delete", "remove the part and everything on it"),
-    ("w / s, shift+left / shift+right, e / q", ("move 2 cm away / near, left / right, "
-                                               "up / down (W S A D E Q: 2 mm)")),
+    ("w / s, shift+left / shift+right, e / q", "move 2 cm away / near, left / right, up / down"),
+    ("W / S, A / D, E / Q", "the same moves by 2 mm"),
     ("r / R, y / Y, z / Z", "rotate ±5° about x / y / z"),
     ("p / P", "hand priority − / +"),
     ("M", "mirror the kit for the other hand"),
