@@ -524,7 +524,7 @@ class KitEditor(Vertical):
             info.update(Text(
                 f"{hid}: {h.kind} hitpoint   force {h.force:g} %   (f: set the force)\n"
                 f"dynamic levels: {levels}\n"
-                f"l: edit the levels"))
+                f"l levels · = place, kind, name · Enter hear it"))
             return
         if part is None:
             kids = ", ".join(kit.catalog.types[t].label for t in ops.allowed_children(kit, ROOT_ID))
