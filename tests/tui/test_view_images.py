@@ -139,4 +139,4 @@ async def test_a_progress_line_until_the_drummer_is_ready(rock):
         assert "preparing the drummer" in app._preparing_line
         await wait_until(pilot, lambda: app.performance is not None)
         await wait_until(pilot, lambda: "preparing" not in app.message)
-        assert app.message.startswith("F1 song editor")
+        assert app.message.startswith("? lists every key")
