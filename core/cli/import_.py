@@ -36,7 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "timing is quantised to the 1/32 grid (with triplet thirds where the meter "
                     "has them); every note the kit cannot play or the playability rules "
                     "refuse is reported with its time.")
-    p.add_argument("file", metavar="FILE", help="file to import (.mid, .h2song, a Hydrogen kit)")
+    p.add_argument("file", metavar="FILE",
+                   help="file to import (.mid, .h2song, a Hydrogen kit, a groove URL or .txt)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.toml",
                    help="song (or kit) file to write (atomically)")
     p.add_argument("--kit", default=None, metavar="KIT",
