@@ -139,6 +139,15 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         return 130
+    except Exception as exc:
+        from core.errors import one_line
+
+        if os.environ.get("DRUMTUTOR_TRACEBACK"):
+            raise
+        print(one_line(f"drumtutor: {_subject(args)}unexpected error (a bug: please report it"
+                       f" with DRUMTUTOR_TRACEBACK=1): {type(exc).__name__}: {exc}"),
+              file=sys.stderr)
+        return 1
 
 
 def _subject(args) -> str:
