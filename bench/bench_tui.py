@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import statistics
 import subprocess
@@ -91,10 +92,10 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
         velocity = 100
         for i in range(8):
             key, velocity = ("+", velocity + 8) if i % 2 == 0 else ("-", velocity - 8)
-            want = f"velocity {velocity} "
+            want = re.compile(rf"\bvel(ocity)? {velocity}\b")  # the grid's header
             k0 = time.monotonic()
             tmux(sock, "send-keys", key)
-            if wait_for(lambda want=want: want in screen(sock), 5, step=0.004):
+            if wait_for(lambda want=want: want.search(screen(sock)), 5, step=0.004):
                 lat.append((time.monotonic() - k0) * 1000)
             time.sleep(0.15)
         tmux(sock, "pipe-pane")
