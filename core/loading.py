@@ -27,18 +27,19 @@ def empty_song(kit: Kit) -> Song:
     return Song(title="new song", blocks=[Block(length=32)])
 
 
-def open_song_or_kit(path: str | Path, kit_path: str | Path | None = None
-                     ) -> tuple[Kit, Song, list[DrumtutorError]]:
+def open_song_or_kit(path: str | Path, kit_path: str | Path | None = None,
+                     accept_outside: bool = False) -> tuple[Kit, Song, list[DrumtutorError]]:
     """A song with its kit (or with ``kit_path`` instead), or a kit with a new one-bar
-    song."""
+    song. ``accept_outside``: the user accepted paths outside where they may lie
+    (docs/decisions/0011)."""
     if file_kind(path) == "kit":
-        kl = load_kit_report(path)
+        kl = load_kit_report(path, accept_outside)
         return kl.kit, empty_song(kl.kit), kl.warnings
     if kit_path is not None:
-        kl = load_kit_report(kit_path)
+        kl = load_kit_report(kit_path, accept_outside)
         sl = load_song_report(path, kl.kit)
         return sl.kit, sl.song, [*kl.warnings, *sl.warnings]
-    sl = load_song_report(path)
+    sl = load_song_report(path, accept_outside=accept_outside)
     return sl.kit, sl.song, sl.warnings
 
 

@@ -24,6 +24,9 @@ COMMANDS: list[str] = [
     "export_motion",
     "import_",
     "export_midi",
+    "export_groove",
+    "export_musicxml",
+    "view",
 ]
 
 
@@ -108,6 +111,9 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         args.path = None
     try:
+        from core.cli.options import check_options
+
+        check_options(args)
         if args.command is None:
             from core.cli.app import run_app
 
@@ -117,11 +123,38 @@ def main(argv: list[str] | None = None) -> int:
     except DrumtutorError as exc:
         print(f"drumtutor: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        return 130
+    except MemoryError:
+        print(f"drumtutor: {_subject(args)}out of memory (a limit should have refused this: "
+              "please report it)", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except OSError as exc:
+        # A system error no reader turned into a sentence (disk full while writing ...).
+        from core.errors import one_line
+
+        where = exc.filename or _subject(args).rstrip(": ")
+        print(one_line(f"drumtutor: {where}: {exc.strerror or exc}"), file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:
+        from core.errors import one_line
+
+        if os.environ.get("DRUMTUTOR_TRACEBACK"):
+            raise
+        print(one_line(f"drumtutor: {_subject(args)}unexpected error (a bug: please report it"
+                       f" with DRUMTUTOR_TRACEBACK=1): {type(exc).__name__}: {exc}"),
+              file=sys.stderr)
+        return 1
+
+
+def _subject(args) -> str:
+    from core.cli.options import subject_file
+
+    f = subject_file(args)
+    return f"{f}: " if f else ""
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SIZE = (120, 40)
 
 os.environ.setdefault("DRUMTUTOR_AUDIO", "null")
+os.environ.setdefault("DRUMTUTOR_SHARE", "0")  # no view socket from test apps
 
 
 @pytest.fixture(scope="session")
@@ -73,4 +74,17 @@ async def answer(pilot, text: str) -> None:
     """The open prompt: type over the suggested text, then Enter."""
     await pilot.pause()
     await pilot.press(*text, "enter")
+    await pilot.pause()
+
+
+async def choose(pilot, option_id: str) -> None:
+    """The open choice: move to the option with that id (arrow keys), then Enter."""
+    from textual.widgets import OptionList
+
+    await pilot.pause()
+    options = pilot.app.screen.query_one(OptionList)
+    want = options.get_option_index(option_id)
+    while options.highlighted != want:
+        await pilot.press("down" if (options.highlighted or 0) < want else "up")
+    await pilot.press("enter")
     await pilot.pause()
