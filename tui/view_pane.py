@@ -289,6 +289,10 @@ class ViewPane(Widget):
         (the newest time wins)."""
         if self.worker is None:
             return
+        if not (self.size.width and self.size.height):  # no room for the view (a narrow
+            if self.share is not None:                   # terminal): render for viewers only
+                self.share.request(t)
+            return
         now = time.monotonic()
         if self.budget.ready(now):
             self._pending = None
