@@ -308,12 +308,14 @@ class DrumtutorApp(App):
         ]
         parts = [(p, st) for p, st in parts if p]
         width = max(20, (self.size.width or 120) - 2)
-        rest = sum(len(p) + 3 for p, _ in parts)
-        room = width - rest - 2
-        while room < 12 and len(parts) > 2:  # the least important parts go first
-            parts.pop()
-            rest = sum(len(p) + 3 for p, _ in parts)
-            room = width - rest - 2
+        # The least important parts go first (file, kit, editor), never the unsaved mark,
+        # the tempo or what plays; the title gets what is left, at least 8 characters.
+        droppable = [name, f"kit: {kit.name}",
+                     "song editor" if self.mode == "song" else "kit editor"]
+        while sum(len(p) + 3 for p, _ in parts) + 14 > width and droppable:
+            gone = droppable.pop(0)
+            parts = [(p, st) for p, st in parts if p != gone]
+        room = width - sum(len(p) + 3 for p, _ in parts) - 2
         title = song.title if len(song.title) <= max(room, 8) else (
             song.title[: max(room, 8) - 1] + "…")
         t = Text(no_wrap=True, overflow="ellipsis")
@@ -585,8 +587,9 @@ class DrumtutorApp(App):
             return None
         song = self.doc.song
         step = int(tr.position_seconds() / song.step_seconds(tr.tempo) + 1e-9)
-        if step < 0:
-            return None
+        span = tr.loop_span
+        if step < 0 or (span is not None and step < song.block_start_step(span[0])):
+            return None  # counting in (before the song's or the loop's first step)
         for i, b in enumerate(song.blocks):
             if step < b.length:
                 return i, step

@@ -320,16 +320,30 @@ class Practice:
         return f"{what} at {tr.tempo:g} BPM"
 
     def header_text(self) -> str:
+        """Short, for the header: what plays, at what tempo, and the practice aids."""
         tr = self.tr
         if tr is None:
             return ""
         bits = []
         if tr.playing:
-            bits.append("▶ " + self.playing_text())
-        if self.trainer is not None:
-            bits.append(str(self.trainer))
+            span = tr.loop_span
+            n = len(self.app.doc.song.blocks)
+            if span is None:
+                what = "▶"
+            elif span == (0, n - 1) and n > 1:
+                what = "▶ loop all"
+            elif span[0] == span[1]:
+                what = f"▶ loop {span[0] + 1}"
+            else:
+                what = f"▶ loop {span[0] + 1}-{span[1] + 1}"
+            bits.append(f"{what} {tr.tempo:g} BPM")
+        t = self.trainer
+        if t is not None:
+            bits.append(f"trainer →{t.target:g}" if not t.done else "trainer done")
+            if not t.done:
+                bits[-1] += f" {t.step:+g}/{t.every} ({t.passes}/{t.every})"
         elif self.speed != 1.0:
-            bits.append(f"speed {self.speed * 100:g} %")
+            bits.append(f"{self.speed * 100:g} %")
         if tr.metronome:
             bits.append("click")
         if tr.count_in:

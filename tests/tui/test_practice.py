@@ -62,8 +62,9 @@ async def test_loops_of_a_block_a_range_and_the_song(rock):
         app.screen.input.value = "2-3"
         await pilot.press("enter")
         await pilot.pause()
-        assert tr.looping == (1, 2) and "looping blocks 2-3" in str(
+        assert tr.looping == (1, 2) and "▶ loop 2-3 100 BPM" in str(
             app.query_one("#header").render())
+        assert app.message == "looping blocks 2-3 at 100 BPM"
         # The loop holds: after a long time the music is still inside blocks 2..3.
         _advance(tr, 10)
         b0, b1 = tr._prog.span((1, 2))
@@ -92,7 +93,7 @@ async def test_metronome_count_in_speed_and_trainer_without_stopping(rock):
         await pilot.press("percent_sign")
         assert tr.tempo == 75 and tr.playing and app.doc.song.tempo == 100
         await pilot.press("percent_sign")
-        assert tr.tempo == 50 and "speed 50 %" in str(app.query_one("#header").render())
+        assert tr.tempo == 50 and "50 %" in str(app.query_one("#header").render())
         await pilot.press("percent_sign")
         assert tr.tempo == 100
         # The trainer: from 60, +5 every loop, up to 70.
@@ -103,7 +104,8 @@ async def test_metronome_count_in_speed_and_trainer_without_stopping(rock):
         await pilot.press("enter")
         await pilot.pause()
         assert tr.tempo == 60 and tr.playing
-        assert "trainer 60→70" in str(app.query_one("#header").render())
+        assert "▶ loop 1 60 BPM · trainer →70 +5/1 (0/1)" in str(
+            app.query_one("#header").render())
         for want in (65, 70):
             for _ in range(120):  # the count-in first (a 4/4 bar), then 1 s loops
                 _advance(tr, 0.1)
@@ -112,7 +114,8 @@ async def test_metronome_count_in_speed_and_trainer_without_stopping(rock):
                 if tr.tempo == want:
                     break
             assert tr.tempo == want, (tr.tempo, want)
-        assert "target 70" in str(app.query_one("#header").render())
+        assert "trainer done" in str(app.query_one("#header").render())
+        assert "target 70" in app.message
         assert app.doc.song.tempo == 100 and not app.doc.dirty  # practice is not an edit
         await pilot.press("T")  # off: back to the song's tempo
         assert tr.tempo == 100 and app.practice.trainer is None
@@ -194,3 +197,30 @@ def test_parse_trainer_and_blocks():
             continue
         raise AssertionError(bad)
     assert Note().hand is None
+
+
+async def test_count_in_of_a_loop_keeps_the_grid_on_the_loop(rock):
+    """Counting in before looped block 3, the playhead is nowhere (not in block 2)."""
+    kit, song = rock
+    tr = _transport(kit, song)
+    app = make_app(kit, song, transport=tr)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("f4", "n", "n", "f6")
+        assert tr.playing and tr.position_seconds() < tr._prog.seconds(tr._prog.span(2)[0])
+        _advance(tr, 0.5)
+        assert app.play_position() is None
+        app._tick()
+        assert app.grid.block == 2 and app.grid.play_at is None
+        _advance(tr, 2.5)  # past the count-in bar at 100 BPM
+        assert app.play_position()[0] == 2
+
+
+async def test_a_long_title_is_elided_and_the_rest_stays(rock):
+    kit, song = rock
+    song.title = "A very long title " * 17
+    app = make_app(kit, song)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("down", "space")
+        header = str(app.query_one("#header").render())
+        assert "● modified" in header and "100 BPM 4/4" in header and "…" in header
+        assert len(header) <= 80
