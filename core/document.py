@@ -530,6 +530,23 @@ class CopyBlock(Command):
 
 
 @dataclass
+class CopyBlocks(Command):
+    """``times`` copies of block ``index`` right after it."""
+
+    index: int
+    times: int
+    label = "copy block"
+
+    def run(self, doc):
+        b = _block(doc, self.index)
+        if not 1 <= self.times <= 256:
+            raise EditRefused("1..256 copies")
+        for _ in range(self.times):
+            doc.song.blocks.insert(self.index + 1, copy.deepcopy(b))
+        return f"block {self.index + 1} copied {self.times} times ({len(doc.song.blocks)} blocks)"
+
+
+@dataclass
 class MoveBlock(Command):
     index: int
     to: int

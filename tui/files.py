@@ -23,7 +23,7 @@ from pathlib import Path
 
 from core import paths
 from core.atomic import ReadOnlyTarget
-from core.document import ReplaceKit
+from core.document import ReplaceKit, SetTitle
 from core.errors import DrumtutorError
 from core.kit.files import KitFileError, load_kit, load_kit_report, save_kit
 from core.kit.model import Kit, Part, sounds_dir_for
@@ -33,6 +33,7 @@ from tui.guard import ask_outside, load_error
 from tui.prompts import ChoiceScreen, ConfirmScreen, PathScreen
 
 Then = Callable[[], None] | None
+NEW_TITLE = "new song"  # core.loading.empty_song's title
 
 
 def shipped_folders() -> tuple[Path, ...]:
@@ -239,6 +240,10 @@ class Files:
 
     def _write_song(self, path: Path, kit_path: Path | None, then: Then,
                     replace_readonly: bool = False) -> None:
+        if self.doc.song.title == NEW_TITLE:
+            # A new song takes its file's name as its title (an edit: undo gives it back).
+            self.app.apply(SetTitle(path.stem.replace("-", " ").replace("_", " ").strip()
+                                    or NEW_TITLE))
         kit, song = self.doc.snapshot()
         warnings: list[str] = []
         try:

@@ -21,7 +21,7 @@ def key_tables() -> list[Table]:
     for title, rows in KEY_TABLES:
         t = Table(title=Text(title, style="bold"), title_justify="left", show_header=False,
                   box=None, padding=(0, 1), expand=True)
-        t.add_column(style="bold #ffd75f", no_wrap=True, ratio=1)
+        t.add_column(style="bold #ffd75f", ratio=1)
         t.add_column(ratio=3)
         for keys, what in rows:
             t.add_row(keys, what)

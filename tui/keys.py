@@ -48,6 +48,7 @@ SONG = [
     ("g", "grace note: flam → drag → none"),
     ("o", "hi-hat (a stick row of the hi-hat): open → half → closed → as the hitpoint plays"),
     ("a, c, d", "add, copy, delete a block"),
+    ("C", "copy the block N times after itself (16 bars of a groove in one go)"),
     ("#", "the block's length: steps (1..a bar) or beats, e.g. `2b`"),
     ("t, { / }", "type the song's tempo (e.g. 72); tempo -1 / +1 BPM"),
     ("M", "the meter: 2/4 3/4 4/4 5/4 7/4 6/8 7/8 9/8 12/8 (a refusal says why)"),

@@ -160,6 +160,7 @@ class SongGrid(Widget, can_focus=True):
         Binding("pageup,p", "block(-1)", "prev block", key_display="p"),
         Binding("a", "add_block", "add block"),
         Binding("c", "copy_block", "copy block"),
+        Binding("C", "copy_block_times", "copies", show=False),
         Binding("d", "delete_block", "del block"),
         Binding("number_sign", "block_length", "block length", show=False),
         Binding("t", "tempo_prompt", "tempo", show=False),
@@ -554,6 +555,27 @@ class SongGrid(Widget, can_focus=True):
             self.anchor = None
             self._rebuild_sticking()
             self._moved()
+
+    def action_copy_block_times(self) -> None:
+        """The block copied N times after itself (16 bars of a groove in one go); one
+        undo step."""
+        from core.document import CopyBlocks
+        from tui.prompts import TextScreen
+
+        def check(text: str) -> str | None:
+            try:
+                n = int(text.strip())
+            except ValueError:
+                return f"{text.strip()!r}: how many copies, e.g. 15"
+            return None if 1 <= n <= 256 else "1..256 copies"
+
+        def entered(text: str | None) -> None:
+            if text is not None and self.app.apply(CopyBlocks(self.block, int(text))):
+                self.anchor = None
+                self._moved()
+
+        self.app.push_screen(TextScreen(f"copies of block {self.block + 1} after it:", "15",
+                                        "15", check=check), entered)
 
     def action_delete_block(self) -> None:
         if self.app.apply(DeleteBlock(self.block)):

@@ -206,3 +206,21 @@ async def test_new_and_open_ask_about_unsaved_edits(rock, song_file, monkeypatch
         await pilot.press("enter")
         await pilot.pause()
         assert app.doc.song_path == song_file.resolve() and app.doc.song.title == "Rock beat"
+
+
+async def test_a_new_song_sketched_in_sixteen_bars_takes_its_files_name(rock, tmp_path,
+                                                                       monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    app = make_app(*rock)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("ctrl+n", "space", "C")
+        await answer(pilot, "15")
+        assert len(app.doc.song.blocks) == 16 and app.grid.block == 0
+        assert all(b.notes == app.doc.song.blocks[0].notes for b in app.doc.song.blocks)
+        await pilot.press("u")
+        assert len(app.doc.song.blocks) == 1  # one undo step
+        await pilot.press("ctrl+r", "ctrl+s")
+        await answer(pilot, "my-groove")
+        assert app.message == "saved my-groove.toml" and not app.doc.dirty
+    song, _ = load_song(tmp_path / "my-groove.toml")
+    assert song.title == "my groove" and len(song.blocks) == 16
