@@ -329,7 +329,7 @@ class Practice:
             span = tr.loop_span
             n = len(self.app.doc.song.blocks)
             if span is None:
-                what = "▶"
+                what = "▶ playing"
             elif span == (0, n - 1) and n > 1:
                 what = "▶ loop all"
             elif span[0] == span[1]:
