@@ -60,16 +60,18 @@ class Document:
         self.lock = threading.RLock()
         sync_rows(self.song, self.kit)
 
-    def reset(self, kit: Kit, song: Song, song_path: Path | None = None) -> None:
-        """Another document in the same place (a new or opened song): a fresh history, no
-        unsaved edits; the revision still grows, so derived data of the old one is stale."""
+    def reset(self, kit: Kit, song: Song, song_path: Path | None = None,
+              saved: bool = True) -> None:
+        """Another document in the same place (a new or opened song): a fresh history; the
+        revision still grows, so derived data of the old one is stale. ``saved=False``: the
+        document exists in no file yet (an import), so it counts as unsaved work."""
         with self.lock:
             self.kit, self.song, self.song_path = kit, song, song_path
             sync_rows(self.song, self.kit)
             self._undo.clear()
             self._redo.clear()
             self.revision += 1
-            self.saved_revision = self.revision
+            self.saved_revision = self.revision if saved else self.revision - 1
 
     # ---- editing ------------------------------------------------------------------------
     def _state(self) -> tuple:

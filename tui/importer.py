@@ -1,8 +1,9 @@
 """The app's import: ``I`` in the song editor asks for a file -- a MIDI groove (played on
 the kit in use), a Hydrogen song (on its own Hydrogen kit) or a Hydrogen drumkit (its name,
-e.g. GMRockKit, or its path: it becomes the song's kit). The imported song is a new song
-(ctrl+s asks for its name); what was not placed is summed up on the status line and
-listed in full by ``drumtutor import`` on the command line.
+e.g. GMRockKit, or its path: it becomes the song's kit). The imported song is a new song,
+unsaved until ctrl+s gives it a name (so quitting asks); it replaces the open song only
+after asking when that has unsaved edits. What was not placed is summed up on the status
+line and listed in full by ``drumtutor import`` on the command line.
 """
 from __future__ import annotations
 
@@ -45,11 +46,16 @@ def run(app, text: str, path: Path) -> None:
         return
     # Repeated bars share one block in an import; in the editor each must be its own.
     song.blocks = [copy.deepcopy(b) for b in song.blocks]
-    app.doc.reset(kit, song, None)
-    med, worst = report.quantisation()
-    app.after_reset(f"imported {path.name}: {report.placed} of {report.notes_in} notes placed, "
-                    f"{report.reported} not (drumtutor import lists them); quantisation "
-                    f"median {med:.1f} ms, worst {worst:.1f} ms; ctrl+s asks for its name")
+
+    def replace() -> None:
+        app.doc.reset(kit, song, None, saved=False)
+        med, worst = report.quantisation()
+        app.after_reset(f"imported {path.name}: {report.placed} of {report.notes_in} notes "
+                        f"placed, {report.reported} not (drumtutor import lists them); "
+                        f"quantisation median {med:.1f} ms, worst {worst:.1f} ms; "
+                        "ctrl+s asks for its name")
+
+    app.files._unsaved_then("import it in place of the open song", replace)
 
 
 def _song(app, path: Path):
