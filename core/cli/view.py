@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from core.errors import DrumtutorError
-from core.render.encode import kitty, sixel
+from core.render.encode import kitty
 from core.render.share import decode_frame, recv_message, send_message, socket_path
 
 CAMERAS = ("front", "drummer", "left", "right", "top")
@@ -102,6 +102,8 @@ class Screen:
                                    for y, line in enumerate(lines)))
                 self._placed = True
         elif self.mode == "sixel":
+            from core.render.encode import sixel  # numba: only when drawing sixel
+
             self.write("\x1b[1;1H" + sixel.encode(image))
         else:
             self.write(halfblock_ansi(image))
