@@ -873,25 +873,9 @@ class SongGrid(Widget, can_focus=True):
             self._stale = True
         super()._set_dirty(*regions)
 
-    def _render_strips(self) -> None:
-        """``render()`` as strips through Rich directly: Textual's own conversion
-        (``_render_content``) costs ~3x as much for a grid of one span per cell, and every
-        key that redraws the grid pays it on the UI thread."""
-        from textual.widget import _RenderCache
-
-        width = self.size.width
-        console = self.app.console
-        segments = console.render(self.render(), console.options.update_width(width))
-        base = self.visual_style.rich_style
-        lines = [Strip(Segment.apply_style(line, base), width)
-                 for line in Segment.split_and_crop_lines(segments, width, pad=True,
-                                                                include_new_lines=False)]
-        self._render_cache = _RenderCache(self.size, lines)
-        self._dirty_regions.clear()
-
     def render_line(self, y: int) -> Strip:
         if self._stale or self._render_cache.size != self.size:
-            self._render_strips()
+            self._render_content()
             self._stale = False
         self._dirty_regions.clear()
         try:

@@ -63,23 +63,3 @@ async def test_playhead_repaints_its_column_only(rock):
         text = "".join(seg.text for seg in grid.render_line(row))
         assert text[x] == velocity_char(note.velocity)
 
-
-async def test_grid_strips_match_textuals_own_conversion(rock):
-    """The grid converts its text to strips itself (faster): the same cells, same styles."""
-    app = make_app(*rock)
-    async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        grid = app.grid
-        grid._render_strips()
-        ours = list(grid._render_cache.lines)
-        grid._render_content()  # Textual's own
-        theirs = list(grid._render_cache.lines)
-        assert len(ours) == len(theirs)
-        for a, b in zip(ours, theirs):
-            cells_a = [(ch, seg.style.color, seg.style.bgcolor, seg.style.bold)
-                       for seg in a for ch in seg.text]
-            cells_b = [(ch, seg.style.color, seg.style.bgcolor, seg.style.bold)
-                       for seg in b for ch in seg.text]
-            n = len(cells_b)
-            assert cells_a[:n] == cells_b
-            assert all(c[0] == " " for c in cells_a[n:]), (a.text, b.text)
