@@ -6,8 +6,8 @@ an installed copy (``pip install .``, pipx) carries the same two folders as pack
 to ``../kits/default.toml``), so both places work the same way.
 
 The user's own files go to the platform's user folders (platformdirs): settings in the
-config folder, imported kits and new songs of an installed copy in the data folder, the
-recovery files in the state folder.
+config folder, imported kits in the data folder, the recovery files in the state folder
+(``DRUMTUTOR_HOME=DIR`` moves all three under one folder: tests, portable set-ups).
 """
 from __future__ import annotations
 
@@ -61,11 +61,3 @@ def user_kits_dir() -> Path:
 
 def recovery_dir() -> Path:
     return user_state_dir() / "recovery"
-
-
-def untitled_song() -> Path:
-    """Where a new song is saved first: beside the demo songs in a checkout; in the user's
-    data folder for an installed copy (never inside the installed package)."""
-    if INSTALLED:
-        return user_data_dir() / "songs" / "untitled.toml"
-    return SONGS_DIR / "untitled.toml"
