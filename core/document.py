@@ -60,16 +60,18 @@ class Document:
         self.lock = threading.RLock()
         sync_rows(self.song, self.kit)
 
-    def reset(self, kit: Kit, song: Song, song_path: Path | None = None) -> None:
-        """Another document in the same place (a new or opened song): a fresh history, no
-        unsaved edits; the revision still grows, so derived data of the old one is stale."""
+    def reset(self, kit: Kit, song: Song, song_path: Path | None = None,
+              saved: bool = True) -> None:
+        """Another document in the same place (a new or opened song): a fresh history; the
+        revision still grows, so derived data of the old one is stale. ``saved=False``: the
+        document exists in no file yet (an import), so it counts as unsaved work."""
         with self.lock:
             self.kit, self.song, self.song_path = kit, song, song_path
             sync_rows(self.song, self.kit)
             self._undo.clear()
             self._redo.clear()
             self.revision += 1
-            self.saved_revision = self.revision
+            self.saved_revision = self.revision if saved else self.revision - 1
 
     # ---- editing ------------------------------------------------------------------------
     def _state(self) -> tuple:
@@ -527,6 +529,23 @@ class CopyBlock(Command):
         to = self.index + 1 if self.to is None else self.to
         doc.song.blocks.insert(to, b)
         return f"copied block {self.index + 1} to {to + 1}"
+
+
+@dataclass
+class CopyBlocks(Command):
+    """``times`` copies of block ``index`` right after it."""
+
+    index: int
+    times: int
+    label = "copy block"
+
+    def run(self, doc):
+        b = _block(doc, self.index)
+        if not 1 <= self.times <= 256:
+            raise EditRefused("1..256 copies")
+        for _ in range(self.times):
+            doc.song.blocks.insert(self.index + 1, copy.deepcopy(b))
+        return f"block {self.index + 1} copied {self.times} times ({len(doc.song.blocks)} blocks)"
 
 
 @dataclass
