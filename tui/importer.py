@@ -44,6 +44,11 @@ def run(app, text: str, path: Path) -> None:
     except DrumtutorError as exc:
         app.status(str(exc), error=True)
         return
+    except Exception as exc:  # noqa: BLE001 - any failure of a load keeps the app (issue 13)
+        from tui.guard import load_error
+
+        app.status(load_error(exc, path), error=True)
+        return
     # Repeated bars share one block in an import; in the editor each must be its own.
     song.blocks = [copy.deepcopy(b) for b in song.blocks]
 
