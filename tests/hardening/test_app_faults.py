@@ -217,3 +217,22 @@ async def test_outside_sound_asks_and_shows_the_path(song_file, tmp_path, monkey
         await pilot.pause()
         assert app.doc.kit.path == other.resolve()
         assert str(key) in app.doc.kit.accepted_outside
+
+
+async def test_import_that_raises_anything_keeps_the_app(song_file, tmp_path, monkeypatch):
+    import tui.importer
+
+    mid = tmp_path / "x.mid"
+    mid.write_bytes(b"MThd")
+
+    def explode(*a, **k):
+        raise ValueError("mido\ncould not")
+
+    monkeypatch.setattr(tui.importer, "_song", explode)
+    app = _open(song_file)
+    async with app.run_test(size=SIZE) as pilot:
+        rev = app.doc.revision
+        tui.importer.run(app, str(mid), mid)
+        await pilot.pause()
+        assert app.is_running and app.doc.revision == rev
+        assert app.message == f"{mid}: mido\\ncould not"
