@@ -62,8 +62,7 @@ SONG = [
 
 KIT = [
     ("arrows or j / k, h / l", "move in the tree; collapse / expand a part"),
-    ("i, a or Insert", ("add a child part (only what the catalog allows there), placed beside "
-                       "its siblings")),
+    ("i, a or Insert", "add a child part (only what the catalog allows there)"),
     ("x, d or Delete", "remove the part and everything on it"),
     ("w / s, shift+left / shift+right, e / q", "move 2 cm away / near, left / right, up / down"),
     ("W / S, A / D, E / Q", "the same moves by 2 mm"),
