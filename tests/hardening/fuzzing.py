@@ -11,6 +11,7 @@ segments, a cut of a default sound) and our own hostile ones below.
 """
 from __future__ import annotations
 
+import functools
 import io
 import shutil
 import struct
@@ -192,8 +193,14 @@ _HOSTILE_VRML = [
 ]
 
 
-def seeds(reader: str) -> list[bytes]:
-    """Real files of the checkout and our own hostile ones, for ``reader``."""
+@functools.lru_cache(maxsize=None)
+def seeds(reader: str) -> tuple[bytes, ...]:
+    """Real files of the checkout and our own hostile ones, for ``reader`` (made once: the
+    MIDI seeds are written from the demo songs)."""
+    return tuple(_seeds(reader))
+
+
+def _seeds(reader: str) -> list[bytes]:
     if reader == "kit":
         real = [(ROOT / "kits" / "default.toml").read_bytes()]
         return real + _HOSTILE_KITS
