@@ -193,7 +193,7 @@ _HOSTILE_VRML = [
 ]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def seeds(reader: str) -> tuple[bytes, ...]:
     """Real files of the checkout and our own hostile ones, for ``reader`` (made once: the
     MIDI seeds are written from the demo songs)."""
