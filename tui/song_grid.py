@@ -160,6 +160,7 @@ class SongGrid(Widget, can_focus=True):
         Binding("pageup,p", "block(-1)", "prev block", key_display="p"),
         Binding("a", "add_block", "add block"),
         Binding("c", "copy_block", "copy block"),
+        Binding("C", "copy_block_times", "copies", show=False),
         Binding("d", "delete_block", "del block"),
         Binding("number_sign", "block_length", "block length", show=False),
         Binding("t", "tempo_prompt", "tempo", show=False),
@@ -555,6 +556,27 @@ class SongGrid(Widget, can_focus=True):
             self._rebuild_sticking()
             self._moved()
 
+    def action_copy_block_times(self) -> None:
+        """The block copied N times after itself (16 bars of a groove in one go); one
+        undo step."""
+        from core.document import CopyBlocks
+        from tui.prompts import TextScreen
+
+        def check(text: str) -> str | None:
+            try:
+                n = int(text.strip())
+            except ValueError:
+                return f"{text.strip()!r}: how many copies, e.g. 15"
+            return None if 1 <= n <= 256 else "1..256 copies"
+
+        def entered(text: str | None) -> None:
+            if text is not None and self.app.apply(CopyBlocks(self.block, int(text))):
+                self.anchor = None
+                self._moved()
+
+        self.app.push_screen(TextScreen(f"copies of block {self.block + 1} after it:", "15",
+                                        "15", check=check), entered)
+
     def action_delete_block(self) -> None:
         if self.app.apply(DeleteBlock(self.block)):
             self.anchor = None
@@ -851,25 +873,9 @@ class SongGrid(Widget, can_focus=True):
             self._stale = True
         super()._set_dirty(*regions)
 
-    def _render_strips(self) -> None:
-        """``render()`` as strips through Rich directly: Textual's own conversion
-        (``_render_content``) costs ~3x as much for a grid of one span per cell, and every
-        key that redraws the grid pays it on the UI thread."""
-        from textual.widget import _RenderCache
-
-        width = self.size.width
-        console = self.app.console
-        segments = console.render(self.render(), console.options.update_width(width))
-        base = self.visual_style.rich_style
-        lines = [Strip(Segment.apply_style(line, base), width)
-                 for line in Segment.split_and_crop_lines(segments, width, pad=True,
-                                                                include_new_lines=False)]
-        self._render_cache = _RenderCache(self.size, lines)
-        self._dirty_regions.clear()
-
     def render_line(self, y: int) -> Strip:
         if self._stale or self._render_cache.size != self.size:
-            self._render_strips()
+            self._render_content()
             self._stale = False
         self._dirty_regions.clear()
         try:
