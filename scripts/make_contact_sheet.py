@@ -1,5 +1,7 @@
 """Draws the contact sheet of the README: the default drummer at the moment of impact on
-every drum of the default kit, one tile per hitpoint, each labelled with the hand.
+every hitpoint of the default kit (every kind: tip strokes, the snare's rimshot, the hi-hat
+and crash edge strokes), each from the side of the hand that plays it and from above,
+zoomed on the hitpoint, labelled with the hitpoint and the hand.
 
 Run: .venv/bin/python scripts/make_contact_sheet.py [OUT.png]
 """
@@ -21,8 +23,9 @@ from core.motion.performance import Performance
 from core.render.view import KitView
 from core.song.model import Block, Song
 
-TILE = (420, 300)
-COLS = 4
+TILE = (320, 240)
+COLS = 4  # two hitpoints a row: side view, top view, side view, top view
+ZOOM = 2.2  # closer than the whole-kit framing: the hand, the stick and the drum
 
 
 def main() -> int:
@@ -39,11 +42,19 @@ def main() -> int:
     view.set_kit(doc.kit)
     view.set_drummer(load_default_drummer())
     tiles = []
+    points = {h: doc.kit.hitpoint_world(h) for h in hids}
     for s in perf.strokes:
         pose = perf.scene_pose(s.time)
-        img = Image.fromarray(view.render(view.preset("front", pose), pose))
-        ImageDraw.Draw(img).text((8, 6), f"{s.hitpoint}  {s.limb}", fill=(255, 255, 255))
-        tiles.append(np.asarray(img))
+        # From the playing hand's side (the left hand from the drummer's left, +X), and
+        # from above; both centred on the hitpoint.
+        for name in ("left" if s.limb == "LH" else "right", "top"):
+            cam = view.preset(name, pose)
+            cam.target = np.asarray(points[s.hitpoint], float)
+            cam.distance /= ZOOM
+            img = Image.fromarray(view.render(cam, pose))
+            ImageDraw.Draw(img).text((8, 6), f"{s.hitpoint} ({s.kind})  {s.limb}  {name}",
+                                     fill=(255, 255, 255))
+            tiles.append(np.asarray(img))
     while len(tiles) % COLS:
         tiles.append(np.zeros_like(tiles[0]))
     rows = [np.concatenate(tiles[i:i + COLS], axis=1) for i in range(0, len(tiles), COLS)]
