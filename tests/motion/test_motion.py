@@ -41,7 +41,7 @@ def kit_and_rig(lefty: bool):
 def test_every_demo_is_played_cleanly(song_path, tempo, lefty):
     kit, rig = kit_and_rig(lefty)
     song, _ = load_song(song_path, kit)
-    if song_path.stem == "tom-fill" and tempo in (60, 120):
+    if song_path.stem == "tom-fill":
         # The fill's sticking puts the left hand on the floor tom (far right) a moment
         # before and after the right hand's crash (far left): the arms must cross there.
         # The planner's sticking (issue 9 item 5), not the arms, can change that.
