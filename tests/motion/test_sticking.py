@@ -203,18 +203,16 @@ def test_mirrored_kit_mirrors_every_limb_feet_included(path):
 
 
 def second_crash_on_the_left(kit):
-    """A second crash far out on the left, where the right arm cannot reach it."""
+    """A second crash out on the left, where only the left arm reaches it (on the re-seated
+    default kit of decision 0009; farther out neither arm reaches it)."""
     kit = copy.deepcopy(kit)
     stand = ops.add_part(kit, kit.root.id, "cymbal-boom-stand")
     ops.add_part(kit, stand.id, "crash", "crash2")
-    ops.set_position(kit, stand.id, "x", 0.6)
-    ops.set_position(kit, stand.id, "z", 1.2)
+    ops.set_position(kit, stand.id, "x", 0.65)
+    ops.set_position(kit, stand.id, "z", 0.85)
     return kit
 
 
-@pytest.mark.xfail(strict=True, reason="default kit re-seated (decision 0009: throne 12 cm back, "
-                   "snare, toms, crash moved): the planner's geometry costs now choose the other "
-                   "hand here; the planner's tuning for the new kit is still to do")
 def test_timeline_and_drummer_agree_on_a_kit_with_a_second_crash(tmp_path, default_kit):
     kit = second_crash_on_the_left(default_kit)
     song, _ = load_song(ROOT / "songs" / "rock-beat.toml", kit)
@@ -342,9 +340,6 @@ def test_grace_notes_go_to_the_other_hand(default_kit, planner):
         assert unreachable_strokes(default_kit, ss) == []
 
 
-@pytest.mark.xfail(strict=True, reason="default kit re-seated (decision 0009: throne 12 cm back, "
-                   "snare, toms, crash moved): the planner's geometry costs now choose the other "
-                   "hand here; the planner's tuning for the new kit is still to do")
 def test_the_apps_sticking_row_is_the_drummers_plan(default_kit):
     import threading
 
