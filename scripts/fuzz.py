@@ -1,6 +1,6 @@
 """``make fuzz``: coverage-guided fuzzing of every reader with atheris (libFuzzer).
 
-    python scripts/fuzz.py [--reader kit|song|song+kit|vrml|sample|midi|hydrogen-kit|
+    python scripts/fuzz.py [--reader kit|song|song+kit|vrml|sample|midi|hydrogen-kit|hydrogen-song|
                                      groovescribe|all]
                            [--runs N]
                            [--seconds S] [--out out/fuzz]
@@ -31,7 +31,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-READERS = ["kit", "song", "song+kit", "vrml", "sample", "midi", "hydrogen-kit", "groovescribe"]
+READERS = ["kit", "song", "song+kit", "vrml", "sample", "midi", "hydrogen-kit", "hydrogen-song",
+           "groovescribe"]
 
 
 def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None:

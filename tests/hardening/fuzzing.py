@@ -116,6 +116,14 @@ def target_hydrogen_kit(ws: Workspace, data: bytes) -> None:
     read(p).close()
 
 
+def target_hydrogen_song(ws: Workspace, data: bytes) -> None:
+    from core.formats.h2song import read
+
+    p = ws.root / "fuzz.h2song"
+    p.write_bytes(data)
+    read(p, ws.default_kit)  # on our kit: the reader itself, not an installed Hydrogen kit
+
+
 def target_groovescribe(ws: Workspace, data: bytes) -> None:
     from core.formats.groovescribe import read
 
@@ -130,6 +138,7 @@ TARGETS: dict[str, Callable[[Workspace, bytes], None]] = {
     "sample": target_sample,
     "midi": target_midi,
     "hydrogen-kit": target_hydrogen_kit,
+    "hydrogen-song": target_hydrogen_song,
     "groovescribe": target_groovescribe,
 }
 
@@ -239,6 +248,11 @@ def _seeds(reader: str) -> list[bytes]:
         return real + _HOSTILE_MIDI
     if reader == "hydrogen-kit":
         return [_tiny_drumkit_xml()] + _HOSTILE_XML
+    if reader == "hydrogen-song":
+        demos = Path("/usr/share/hydrogen/data/demo_songs")
+        real = [p.read_bytes() for p in sorted(demos.glob("*.h2song"))[:3]] if demos.is_dir() \
+            else []
+        return [_tiny_h2song()] + real + _HOSTILE_XML
     if reader == "groovescribe":
         from core.formats.groovescribe import write
         from core.song.files import load_song
@@ -274,6 +288,22 @@ def _tiny_drumkit_xml(filenames=("k.wav", "s.wav", "h.wav")) -> bytes:
     return ('<?xml version="1.0"?><drumkit_info xmlns="http://www.hydrogen-music.org/drumkit">'
             f"<name>Tiny</name><instrumentList>{body}</instrumentList></drumkit_info>"
             ).encode()
+
+
+def _tiny_h2song() -> bytes:
+    """A one-pattern Hydrogen song: kick on 1 and 3, snare on 2 and 4, a triplet hi-hat."""
+    names = ("Kick", "Snare", "Hat Closed")
+    inst = "".join(f"<instrument><id>{i}</id><name>{n}</name><drumkit>Tiny</drumkit>"
+                   "</instrument>" for i, n in enumerate(names))
+    notes = "".join(f"<note><position>{pos}</position><velocity>0.8</velocity>"
+                    f"<instrument>{i}</instrument></note>"
+                    for pos, i in ((0, 0), (48, 1), (96, 0), (144, 1), (0, 2), (16, 2),
+                                   (32, 2), (100, 2)))
+    return ('<?xml version="1.0"?><song><name>tiny</name><bpm>96</bpm>'
+            f"<instrumentList>{inst}</instrumentList><patternList><pattern><name>A</name>"
+            f"<size>192</size><noteList>{notes}</noteList></pattern></patternList>"
+            "<patternSequence><group><patternID>A</patternID></group>"
+            "<group><patternID>A</patternID></group></patternSequence></song>").encode()
 
 
 _HOSTILE_XML = [

@@ -12,7 +12,7 @@ from tests.hardening import fuzzing
 
 # examples per reader, sized so the whole file runs in about half a minute
 EXAMPLES = {"kit": 120, "song": 150, "song+kit": 150, "vrml": 120, "sample": 120,
-            "midi": 150, "hydrogen-kit": 150, "groovescribe": 200}
+            "midi": 150, "hydrogen-kit": 150, "hydrogen-song": 120, "groovescribe": 200}
 TOKENS = [b"=", b"[", b"]", b"{", b"}", b'"', b"\n", b",", b"1e999", b"nan", b"-1",
           b"9" * 30, b"[[parts]]", b"[[blocks]]", b"..", b"/", b"\x00", b"\xff", b"DEF ",
           b"USE ", b"Inline", b"coordIndex", b" [ ", b"\\u0000", b"inf"]
