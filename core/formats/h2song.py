@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections import Counter
 from pathlib import Path
 
-from core.formats.builder import Issue, Placing, Report, build_song
+from core.formats.builder import Issue, Placing, Report, TooLong, build_song
 from core.formats.drummap import KitMap, Sound
 from core.formats.h2common import (
     H2_TICKS_PER_QUARTER,
@@ -173,8 +173,13 @@ def read(path: str | Path, kit=None):
                 placings.append(Placing((h2_at + q) // H2_PER_TICK, hid, vel, state, None,
                                         at_s, name))
         h2_at += length
-    song = build_song(kit, placings, meters, bpm, text(root, "name") or path.stem, report,
-                      end_tick=h2_at // H2_PER_TICK)
+    if not meters:
+        raise HydrogenError("the pattern sequence names no pattern the song has", path)
+    try:
+        song = build_song(kit, placings, meters, bpm, text(root, "name") or path.stem, report,
+                          end_tick=h2_at // H2_PER_TICK)
+    except TooLong as exc:
+        raise HydrogenError(f"the song is too long: {exc}", path) from None
     if off_grid:
         report.remarks.append(f"{sum(off_grid.values())} notes off the 1/32 grid "
                               f"(with triplet thirds) moved to it")

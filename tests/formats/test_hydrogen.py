@@ -263,3 +263,26 @@ def test_the_kit_beside_the_song_is_never_replaced_unasked(tmp_path):
     r = imp("--force")
     assert r.returncode == 0, r.stderr
     assert load_song(out)[1].name == "GMRockKit"
+
+
+@pytest.mark.parametrize("pattern,bars,message", [
+    ("nope", 1, "names no pattern the song has"),
+    ("A", 20001, "too long"),
+], ids=["unknown-pattern", "20001-bars"])
+def test_a_song_whose_sequence_is_unusable_is_one_line(tmp_path, pattern, bars, message):
+    """Found by fuzzing: a sequence of unknown patterns (IndexError) or of 20,001 bars (a
+    ValueError of the song builder) ended in a traceback."""
+    sequence = f"<group><patternID>{pattern}</patternID></group>" * bars
+    xml = ('<?xml version="1.0"?><song><name>s</name><bpm>100</bpm><instrumentList>'
+           "<instrument><id>0</id><name>Kick</name></instrument></instrumentList>"
+           "<patternList><pattern><name>A</name><size>192</size><noteList><note>"
+           "<position>0</position><instrument>0</instrument></note></noteList></pattern>"
+           f"</patternList><patternSequence>{sequence}</patternSequence></song>")
+    src = tmp_path / "bad.h2song"
+    src.write_text(xml)
+    out = tmp_path / "s.toml"
+    r = subprocess.run([sys.executable, "-m", "core.cli", "import", str(src), "-o", str(out),
+                        "--kit", str(ROOT / "kits" / "default.toml")],
+                       cwd=ROOT, capture_output=True, text=True, check=False, timeout=120)
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
+    assert "bad.h2song" in r.stderr and not out.exists()
