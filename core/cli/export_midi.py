@@ -2,9 +2,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from core.errors import DrumtutorError
+from core.cli import exporting
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -14,9 +13,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "chosen by each hitpoint's role, velocities, tempo, meter, triplet "
                     "thirds exactly, flams and drags as grace notes, the hi-hat's state "
                     "on the pedal controller (CC 4). `drumtutor import` reads it back.")
-    p.add_argument("song", type=Path, metavar="SONG", help="song file (.toml)")
-    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.mid",
-                   help="MIDI file to write (atomically)")
+    exporting.song_and_output(p, "OUT.mid", "MIDI file to write (atomically)")
     p.set_defaults(func=run)
 
 
@@ -25,12 +22,8 @@ def run(args: argparse.Namespace) -> int:
     from core.song.files import load_song
 
     song, kit = load_song(args.song)
-    try:
-        skipped = midi.write(song, kit, args.output)
-    except OSError as exc:
-        raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
-    for s in skipped:
-        print(f"drumtutor: warning: {args.song}: {s}")
+    skipped = exporting.write(args.output, lambda: midi.write(song, kit, args.output))
+    exporting.warn(args.song, skipped)
     n = sum(len(b.notes) for b in song.blocks) - len(skipped)
     print(f"{args.output}: {n} notes, {song.meter}, {song.tempo:g} BPM")
     return 0

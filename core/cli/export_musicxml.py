@@ -2,10 +2,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
-from core.errors import DrumtutorError
+from core.cli import exporting
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -15,11 +13,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "the usual place and notehead of each drum and cymbal, beams by beat, "
                     "triplets as tuplets, flams and drags as grace notes, accents and ghost "
                     "notes, the sticking as text under the notes.")
-    p.add_argument("song", type=Path, metavar="SONG", help="song file (.toml)")
-    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.musicxml",
-                   help="MusicXML file to write (atomically)")
-    p.add_argument("--stickings", choices=("set", "planned", "none"), default="planned",
-                   help="the hands written under the notes: the hand planner's (default), "
+    exporting.song_and_output(p, "OUT.musicxml", "MusicXML file to write (atomically)")
+    exporting.stickings(p, "planned",
+                        "the hands written under the notes: the hand planner's (default), "
                         "only those set in the song, or none")
     p.set_defaults(func=run)
 
@@ -29,11 +25,8 @@ def run(args: argparse.Namespace) -> int:
     from core.song.files import load_song
 
     song, kit = load_song(args.song)
-    try:
-        problems = musicxml.write(song, kit, args.output, args.stickings)
-    except OSError as exc:
-        raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
-    for p in problems:
-        print(f"drumtutor: warning: {args.song}: {p}", file=sys.stderr)
+    problems = exporting.write(
+        args.output, lambda: musicxml.write(song, kit, args.output, args.stickings))
+    exporting.warn(args.song, problems)
     print(f"{args.output}: {len(song.blocks)} measures of drum notation")
     return 0
