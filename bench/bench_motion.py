@@ -180,20 +180,23 @@ def check_motion_bench() -> None:
         path = Path(tmp) / "rock-3min.toml"
         save_song(long, path, kit)
         cmd = [sys.executable, "-m", "core.cli", "check-motion", str(path), "--json"]
-        # numba probes for BLAS by importing scipy when it is there (0.2 s); drumtutor does
-        # not depend on scipy, but ikpy (this bench's extra) brings it: measure both ways.
+        # Warm: the performance read back from the cache (core.motion.cached), as on a
+        # user's second and later runs; uncached: DRUMTUTOR_CACHE=off (numba's own cache
+        # warm). numba probes for BLAS by importing scipy when it is there (0.2 s);
+        # drumtutor does not depend on scipy, but ikpy (this bench's extra) brings it:
+        # hidden, as a user's install has none.
         hide = Path(tmp) / "no-scipy"
         (hide / "scipy").mkdir(parents=True)
         (hide / "scipy" / "__init__.py").write_text(
             'raise ImportError("hidden: drumtutor does not depend on scipy")\n')
         path_env = os.pathsep.join(filter(None, [str(hide), os.environ.get("PYTHONPATH")]))
-        envs = {"as installed by drumtutor (no scipy)": dict(os.environ, PYTHONPATH=path_env)}
-        try:
-            import scipy  # noqa: F401
-            envs["with scipy installed (numba imports it)"] = dict(os.environ)
-        except ImportError:
-            pass
-        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, check=True)  # warm the cache
+        base = dict(os.environ, PYTHONPATH=path_env)
+        base.pop("PYTHONDONTWRITEBYTECODE", None)  # a user's Python keeps its .pyc files
+        envs = {"warm (second and later runs, performance cached)":
+                dict(base, DRUMTUTOR_CACHE=str(Path(tmp) / "cache")),
+                "uncached (DRUMTUTOR_CACHE=off)": dict(base, DRUMTUTOR_CACHE="off")}
+        for env in envs.values():  # the numba cache, the .pyc files and our cache
+            subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, check=True)
         results = {}
         for _ in range(CHECK_RUNS):
             for label, env in envs.items():  # interleaved, so load spikes hit both alike
@@ -205,6 +208,15 @@ def check_motion_bench() -> None:
                 cpu = (r1.children_user - r0.children_user) + (r1.children_system
                                                                 - r0.children_system)
                 results.setdefault(label, []).append((wall, cpu))
+        tl = [sys.executable, "-m", "core.cli", "timeline", str(path), "--json"]
+        subprocess.run(tl, cwd=ROOT, env=envs[next(iter(envs))], stdout=subprocess.DEVNULL,
+                       check=True)
+        tl_walls = []
+        for _ in range(CHECK_RUNS):
+            t0 = time.perf_counter()
+            subprocess.run(tl, cwd=ROOT, env=envs[next(iter(envs))], stdout=subprocess.DEVNULL,
+                           check=True)
+            tl_walls.append(time.perf_counter() - t0)
         song3, kit3 = load_song(path)
     t0 = time.process_time()
     rig = DrummerRig.for_kit(kit3)
@@ -222,6 +234,9 @@ def check_motion_bench() -> None:
         print(f"  {label}: median of {CHECK_RUNS} runs {statistics.median(walls):.2f} s wall "
               f"(best {min(walls):.2f} s), {statistics.median(cpus):.2f} s CPU "
               f"(best {min(cpus):.2f} s)")
+    print(f"  drumtutor timeline --json, whole process, warm: median of {CHECK_RUNS} runs "
+          f"{statistics.median(tl_walls):.2f} s wall (best {min(tl_walls):.2f} s)")
+    print(f"  load average {os.getloadavg()[0]:.1f} (the machine is shared)")
     print("  inside one process, CPU time (best of 3; the set-up's first call includes "
           "numba's first dispatch):")
     print(f"    drummer set up at the kit:                {t_rig * 1000:7.1f} ms")

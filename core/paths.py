@@ -54,6 +54,11 @@ def user_state_dir() -> Path:
     return _override("state") or Path(_dirs().user_state_dir)
 
 
+def user_cache_dir() -> Path:
+    """Derived data kept between runs (core.diskcache); safe to delete."""
+    return _override("cache") or Path(_dirs().user_cache_dir)
+
+
 def user_kits_dir() -> Path:
     """Kits the user imported (saved from the app into their own folder)."""
     return user_data_dir() / "kits"

@@ -91,10 +91,10 @@ class Deriver:
                 if self.after is not None:
                     self.after(job)
                 if self.on_performance is not None and not self._superseded():
-                    from core.motion.performance import Performance
+                    from core.motion import cached  # read back when played before
 
-                    self.on_performance(job.revision, Performance.build(job.kit, job.song,
-                                                                        figure=self.figure))
+                    self.on_performance(job.revision, cached.performance(job.kit, job.song,
+                                                                         figure=self.figure))
             except Exception as exc:  # noqa: BLE001 - shown in the status line, thread lives on
                 if self.on_error is not None:
                     self.on_error(job.revision, exc)

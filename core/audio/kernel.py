@@ -13,11 +13,10 @@ out over ``choke_fade`` samples.
 """
 from __future__ import annotations
 
-from numba import njit
-
 # The voice state is plain arrays (``core.audio.voices``), shared with the numpy mixer that
 # renders files without loading numba.
 from core.audio.voices import FADING, FREE, PLAYING, VoiceState  # noqa: F401
+from core.lazyjit import njit
 
 
 @njit(cache=True)

@@ -30,8 +30,8 @@ def _mm(v, digits: int = 1) -> str:
 def run(args) -> int:
     from core.errors import SongError
     from core.kit.files import load_kit
+    from core.motion import cached
     from core.motion.check import THRESHOLDS, check_performance, to_json
-    from core.motion.performance import Performance
     from core.song.files import load_song
 
     kit = load_kit(args.kit) if args.kit else None
@@ -44,7 +44,8 @@ def run(args) -> int:
         from core.motion.figure import figure_or_error
 
         figure = figure_or_error(args.drummer)
-    perf = Performance.build(kit, song, tempo, args.planner, figure=figure)
+    # Read back from the cache when this kit, song and tempo were played before.
+    perf = cached.performance(kit, song, tempo, args.planner, figure=figure)
     checks, summary = check_performance(perf)
     failed = bool(summary["breaches"]) and args.strict
     if args.json:

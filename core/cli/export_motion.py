@@ -48,9 +48,9 @@ def run(args: argparse.Namespace) -> int:
 
     from core.atomic import write_text_atomic
     from core.kit.files import load_kit
+    from core.motion import cached
     from core.motion.export import bvh_text, json_data, sample
     from core.motion.figure import figure_or_error
-    from core.motion.performance import Performance
     from core.song.files import load_song
     from core.timeline import length_seconds
 
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     kit = load_kit(args.kit) if args.kit else None
     song, kit = load_song(args.song, kit)
     tempo = args.tempo or song.tempo
-    perf = Performance.build(kit, song, tempo, args.planner, figure=figure)
+    perf = cached.performance(kit, song, tempo, args.planner, figure=figure)
     seconds = args.seconds if args.seconds is not None else length_seconds(song, tempo)
     frames = sample(perf, args.fps, seconds)
     if kind == ".bvh":

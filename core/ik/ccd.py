@@ -19,9 +19,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from core.ik.chainops import chain_fk, clamp_angle, dof_axis, goal_cost, goal_errors
+from core.lazyjit import njit
 
 # Visit order of the Euler axes inside one joint: Z, X, Y (SPEC §9).
 _AXES = (2, 0, 1)

@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from core.ik.fk import euler_matrix, matmul3
+from core.lazyjit import njit
 
 
 @njit(cache=True)

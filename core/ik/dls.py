@@ -18,9 +18,8 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
 from core.ik.chainops import chain_fk, clamp_angle, dof_axis, goal_cost, goal_errors
+from core.lazyjit import njit
 
 _AXES = (2, 0, 1)
 

@@ -19,7 +19,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from core import lazyjit
+from core.lazyjit import njit
 
 
 @njit(cache=True, inline="always")
@@ -122,6 +124,57 @@ def joint_world(parent, offset, angles, root_rot, root_pos, j, stack, out_pos, o
                 out_rot[i, c] = tmp[i, c]
 
 
+def forward_batch(parent, offset, poses, root_rot=None, root_pos=None
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """``fk_all`` for many poses at once in numpy: ``(pos (F, J, 3), rot (F, J, 3, 3))``
+    for ``poses (F, J, 3)``. The same products in the same order as the kernel, so the
+    same numbers, without loading numba (core.lazyjit)."""
+    pos, rot = forward_rows(parent, offset, poses, root_rot, root_pos)
+    # C order, as the kernels' outputs: a kernel given these later needs no new layout.
+    return (np.ascontiguousarray(pos.transpose(2, 0, 1)),
+            np.ascontiguousarray(rot.transpose(3, 0, 1, 2)))
+
+
+def forward_rows(parent, offset, poses, root_rot=None, root_pos=None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """``forward_batch`` frames last: ``(pos (J, 3, F), rot (J, 3, 3, F))``. One joint at
+    a time, every matrix entry a row over all frames (contiguous: numpy streams it)."""
+    poses = np.asarray(poses, dtype=np.float64)
+    parent = np.asarray(parent)
+    offset = np.asarray(offset, dtype=np.float64)
+    rr = np.eye(3) if root_rot is None else np.asarray(root_rot, dtype=np.float64)
+    rp = np.zeros(3) if root_pos is None else np.asarray(root_pos, dtype=np.float64)
+    n, nj = poses.shape[0], parent.shape[0]
+    ang = np.ascontiguousarray(poses.transpose(1, 2, 0))  # (J, 3, F)
+    c, s = np.cos(ang), np.sin(ang)
+    pos = np.empty((nj, 3, n))
+    rot = np.empty((nj, 3, 3, n))
+    loc = np.empty((3, 3, n))
+    root_r = [[np.full(n, rr[i, k]) for k in range(3)] for i in range(3)]
+    root_p = [np.full(n, rp[i]) for i in range(3)]
+    for j in range(nj):
+        cx, cy, cz = c[j, 0], c[j, 1], c[j, 2]
+        sx, sy, sz = s[j, 0], s[j, 1], s[j, 2]
+        loc[0, 0] = cy * cz + sy * sx * sz
+        loc[0, 1] = -cy * sz + sy * sx * cz
+        loc[0, 2] = sy * cx
+        loc[1, 0] = cx * sz
+        loc[1, 1] = cx * cz
+        loc[1, 2] = -sx
+        loc[2, 0] = -sy * cz + cy * sx * sz
+        loc[2, 1] = sy * sz + cy * sx * cz
+        loc[2, 2] = cy * cx
+        p = int(parent[j])
+        pr, o = (root_r, root_p) if p < 0 else (rot[p], pos[p])
+        v0, v1, v2 = offset[j, 0], offset[j, 1], offset[j, 2]
+        for i in range(3):
+            a0, a1, a2 = pr[i][0], pr[i][1], pr[i][2]
+            pos[j, i] = o[i] + a0 * v0 + a1 * v1 + a2 * v2
+            for k in range(3):
+                rot[j, i, k] = a0 * loc[0, k] + a1 * loc[1, k] + a2 * loc[2, k]
+    return pos, rot
+
+
 def forward(
     parent: np.ndarray,
     offset: np.ndarray,
@@ -133,6 +186,10 @@ def forward(
     n = parent.shape[0]
     rr = np.eye(3) if root_rot is None else np.ascontiguousarray(root_rot, dtype=np.float64)
     rp = np.zeros(3) if root_pos is None else np.ascontiguousarray(root_pos, dtype=np.float64)
+    if not lazyjit.loaded():  # the same numbers; numba is not worth loading for one pose
+        pos, rot = forward_batch(parent, offset, np.asarray(angles, dtype=np.float64)[None],
+                                 rr, rp)
+        return pos[0], rot[0]
     pos = np.empty((n, 3))
     rot = np.empty((n, 3, 3))
     fk_all(

@@ -15,12 +15,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from core.ik.ccd import ccd_chain
 from core.ik.dls import dls_chain
 from core.ik.fk import joint_world
 from core.ik.skeleton import Chain, RootTransform, Skeleton
+from core.lazyjit import njit
 
 METHODS = {"ccd": 0, "dls": 1, "hybrid": 2}
 # Chosen by measurement (docs/decisions/0004-ik-solver.md, bench/bench_ik.py).

@@ -42,10 +42,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
+from core import lazyjit
 from core.ik import fk
 from core.kit.model import Kit
+from core.lazyjit import njit
+from core.motion import collide_np
 from core.motion.pedals import pedal_shape
 from core.motion.rig import SHOULDER_TO_TIP_CONTACT, DrummerRig
 
@@ -438,6 +440,9 @@ class CollisionModel:
         ea = np.empty((len(poses), len(self.body), 3))
         eb = np.empty_like(ea)
         root = self.rig.root
+        if not lazyjit.loaded():  # the same numbers in numpy (collide_np)
+            return collide_np.body_ends(self.rig.skel.parent, self.rig.skel.offset, poses,
+                                        root.rotation, root.position, a["bj"], a["bo"])
         _body_ends(self.rig.skel.parent, self.rig.skel.offset, poses, root.rotation,
                    root.position, a["bj"], a["bo"], ea, eb)
         return ea, eb
@@ -461,6 +466,14 @@ class CollisionModel:
         ea, eb = self.endpoints(poses) if ends is None else ends
         a = self._arrays
         out = np.empty((n, len(self.pairs)), np.float32)
+        if not lazyjit.loaded():  # the same numbers in numpy (collide_np)
+            collide_np.penetrations(
+                ea, eb, a["br"], a["bside"], self.pairs, self.pair_kind, a["kk"], a["ka"],
+                a["kb"], a["kr"], a["kh"], a["kpart"], a["klo"], a["khi"],
+                np.ascontiguousarray(contact_part, np.int32),
+                np.ascontiguousarray(contact_trim, float), out, cull=CULL, window=WINDOW,
+                tip_allowance=TIP_CONTACT_ALLOWANCE, edge_trim=EDGE_TRIM, iters=GOLDEN_ITERS)
+            return out
         _penetrations(ea, eb, a["br"], a["bside"], self.pairs, self.pair_kind, a["kk"], a["ka"],
                       a["kb"], a["kr"], a["kh"], a["kpart"], a["klo"], a["khi"],
                       np.ascontiguousarray(contact_part, np.int32),
@@ -479,6 +492,8 @@ class CollisionModel:
         ptr = np.zeros(pen.shape[1] + 1, np.int64)
         ptr[1:] = np.cumsum([len(m) for m in member])
         flat = np.array([g for m in member for g in m], np.int64)
+        if not lazyjit.loaded():
+            return collide_np.group_max(np.ascontiguousarray(pen, np.float32), groups)
         best = np.full((pen.shape[0], len(groups)), -np.inf, np.float32)
         arg = np.full((pen.shape[0], len(groups)), -1, np.int64)
         _group_max(np.ascontiguousarray(pen, np.float32), ptr, flat, best, arg)
@@ -509,6 +524,9 @@ def forward_many(rig: DrummerRig, poses: np.ndarray) -> tuple[np.ndarray, np.nda
     """World joint centres (F, J, 3) and rotations (F, J, 3, 3) of poses (F, J, 3), in
     one compiled loop (``rig.forward`` per frame costs a Python call each)."""
     poses = np.ascontiguousarray(poses, float).reshape(-1, len(rig.skel), 3)
+    if not lazyjit.loaded():  # the same numbers in numpy (core.ik.fk.forward_batch)
+        return collide_np.fk_many(rig.skel.parent, rig.skel.offset, poses, rig.root.rotation,
+                                  rig.root.position)
     pos = np.empty(poses.shape)
     rot = np.empty(poses.shape + (3,))
     _fk_many(rig.skel.parent, rig.skel.offset, poses, rig.root.rotation, rig.root.position,

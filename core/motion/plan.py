@@ -110,10 +110,15 @@ def reach_table(kit: Kit, figure=None) -> dict[tuple[str, str], bool]:
         if key in _REACH_CACHE:
             _REACH_CACHE.move_to_end(key)
             return _REACH_CACHE[key][1]
-    from core.motion.arms import ArmPlanner  # the IK: only when a plan needs it
-    from core.motion.rig import DrummerRig
+    def compute():
+        from core.motion.arms import ArmPlanner  # the IK: only when a plan needs it
+        from core.motion.rig import DrummerRig
 
-    table = ArmPlanner(DrummerRig.for_kit(kit, figure), kit).reach()
+        return ArmPlanner(DrummerRig.for_kit(kit, figure), kit).reach()
+
+    from core.motion import cached  # on disk between runs, by the kit's geometry
+
+    table = cached.reach_table(kit, figure, key[1], compute)
     with _REACH_LOCK:
         _REACH_CACHE[key] = (figure, table)
         while len(_REACH_CACHE) > _REACH_CACHE_SIZE:

@@ -30,7 +30,7 @@ def pose_source(kit, song: Any | None, humanoid: Any | None,
 
 def _performance(kit, song, figure=None) -> Any | None:
     try:
-        from core.motion.performance import Performance
+        from core.motion import cached
     except ImportError:
         return None
-    return Performance.build(kit, song, figure=figure)
+    return cached.performance(kit, song, figure=figure)  # read back when played before

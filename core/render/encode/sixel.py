@@ -13,7 +13,8 @@ ends. Vectorised with numpy: a 640x360 frame encodes in tens of milliseconds.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from core.lazyjit import njit
 
 DCS = "\x1bPq"
 ST = "\x1b\\"

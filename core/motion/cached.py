@@ -1,0 +1,102 @@
+"""The drummer's performance and reach, kept on disk between runs (core.diskcache).
+
+Building a performance seats the drummer at the kit, solves a few hundred key poses by IK
+and plans the sticking: ~1 s for a 3-minute song, most of it paid again on every run of
+``check-motion`` or ``snapshot`` and on every start of the app, for the same kit and song.
+The result depends only on the kit's and song's content, the tempo, the planner, the
+figure and the program itself, so it is stored under a hash of exactly those
+(``diskcache.fingerprint()`` covers the program) and read back instead of rebuilt. A
+performance read back is the one that would be built, array for array
+(tests/motion/test_cached.py).
+
+Only the default drummer and figures read from a file (hashed by the file's bytes) are
+cached; anything ``diskcache`` cannot hash is simply built.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from core import diskcache
+from core.kit.model import Kit
+from core.song.model import Song
+
+PERFORMANCE = "performance"
+REACH = "reach"
+
+
+def _figure_key(figure) -> str | None:
+    if figure is None or figure.is_default:
+        return "default"
+    path = getattr(figure, "path", None)
+    if path is None:
+        return None
+    try:
+        return "file:" + diskcache.content_hash(Path(path).read_bytes())
+    except OSError:
+        return None
+
+
+def _refs(kit: Kit, song: Song | None, figure) -> dict:
+    """What an entry refers to instead of holding: the caller's own objects."""
+    refs = {"kit": kit, "figure": figure, "humanoid": figure.humanoid, "skel": figure.skel}
+    if song is not None:
+        refs["song"] = song
+    for n, part in enumerate(kit.parts()):
+        refs[f"part{n}"] = part
+        for m, hp in enumerate(part.hitpoints):
+            refs[f"part{n}.hit{m}"] = hp
+    return refs
+
+
+def _figure(figure):
+    if figure is None:
+        from core.motion.figure import default_figure
+
+        return default_figure()
+    return figure
+
+
+def performance(kit: Kit, song: Song, tempo: float | None = None, planner: str | None = None,
+                block: int | None = None, loops: int = 1, figure=None):
+    """``Performance.build(kit, song, tempo, planner, block, loops, figure=figure)``, read
+    from the cache when it was built before."""
+    from core.motion.performance import Performance
+
+    fkey = _figure_key(figure)
+    key = None
+    if fkey is not None:
+        try:
+            key = diskcache.content_hash(diskcache.fingerprint(), fkey, kit, song,
+                                         float(tempo or song.tempo), planner, block, loops)
+        except diskcache.NotHashable:
+            key = None
+    fig = _figure(figure)
+    if key is not None:
+        perf = diskcache.load(PERFORMANCE, key, _refs(kit, song, fig))
+        if isinstance(perf, Performance):
+            return perf
+    perf = Performance.build(kit, song, tempo, planner, block, loops, figure=figure)
+    if key is not None:
+        diskcache.store(PERFORMANCE, key, perf, _refs(kit, song, fig))
+    return perf
+
+
+def reach_table(kit: Kit, figure, geometry_key: tuple, compute):
+    """The drummer's reach at a kit (``core.motion.plan.reach_table``): ``compute()``
+    when not cached. Keyed by the kit's geometry only, as the table is."""
+    fkey = _figure_key(figure)
+    key = None
+    if fkey is not None:
+        try:
+            key = diskcache.content_hash(diskcache.fingerprint(), fkey, geometry_key)
+        except diskcache.NotHashable:
+            key = None
+    if key is not None:
+        table = diskcache.load(REACH, key)
+        if isinstance(table, dict) and all(
+                isinstance(k, tuple) and isinstance(v, bool) for k, v in table.items()):
+            return table
+    table = compute()
+    if key is not None:
+        diskcache.store(REACH, key, dict(table))
+    return table
