@@ -37,6 +37,8 @@ HANG_WEIGHT = 2.0  # cost per metre of elbow away from where it hangs at ease
 CYMBALS = ("crash", "ride", "hihat", "splash", "china")
 COLLIDE_WEIGHT = 60.0  # cost per metre of arm or stick inside the body or the kit
 COLLIDE_FREE = 0.002  # m of penetration that costs nothing (the model's own slack)
+COLLIDE_NEAR = 0.008  # m: clearance under this costs at COLLIDE_WEIGHT already ...
+COLLIDE_DEEP = 300.0  # ... and penetration past COLLIDE_FREE at this much more per metre
 PATH_SAMPLES = 9  # poses checked along a move between two keys (ends excluded)
 PATH_FREE = 0.003  # m: a move this close to something needs no lift
 EASE_SMOOTH, EASE_IN, EASE_OUT = 0, 1, 2
@@ -223,7 +225,10 @@ class ArmPlanner:
         # with the struck part allowed.
         deep = self.depth(side, np.stack([f[4] for f in found]), hid,
                           SHOULDER_TO_TIP_CONTACT if shoulder_stroke else 0.0)
-        costs = [f[0] + COLLIDE_WEIGHT * max(0.0, float(x) - COLLIDE_FREE)
+        # Near counts too: eased paths into and out of the impact swing the hand and stick
+        # a little past the pose, so an impact grazing a cymbal above is grazed deeper.
+        costs = [f[0] + COLLIDE_WEIGHT * max(0.0, float(x) + COLLIDE_NEAR)
+                 + COLLIDE_DEEP * max(0.0, float(x) - COLLIDE_FREE)
                  for f, x in zip(found, deep)]
         best = found[int(np.argmin(costs))]
         self._impact[key] = (best[1], best[2], best[3])
@@ -341,11 +346,43 @@ class ArmPlanner:
         # from the impact pose, so the stroke is the same arm (wrist and forearm moving),
         # never another of the arm's configurations that reach the same point.
         _, impact_angles, _ = self.impact(side, hid)
-        ang, _, _ = self.rig.solve_arm(side, target, d_up, pose=self._full(side, impact_angles),
+        start = self._full(side, impact_angles)
+        ang, _, _ = self.rig.solve_arm(side, target, d_up, pose=start,
                                        weight=AIR_DIRECTION_WEIGHT)
         self.solves += 1
+        ang = self._clear_air(side, ang, target, d_up, start)
         self._keys[key] = ang
         return ang
+
+    def _clear_air(self, side: str, ang: np.ndarray, target: np.ndarray, d: np.ndarray,
+                   start: np.ndarray) -> np.ndarray:
+        """An air key whose arm or stick is inside the body or the kit (a hi-hat set low
+        brings the crossing forearm into the belly when the wrist cocks) is solved again
+        with the elbow placed first, the stick less or more cocked, the tip a little
+        higher; the least deep wins, the warm solve when it is clear."""
+        deep = float(self.depth(side, self._full(side, ang)[None])[0])
+        if deep <= PATH_FREE:
+            return ang
+        side_axis = np.cross(d, [0.0, 1.0, 0.0])
+        if np.linalg.norm(side_axis) < 1e-6:
+            side_axis = np.array([1.0, 0.0, 0.0])
+        tries = []
+        for lift, turn in ((0.0, 0.0), (0.0, -0.25), (0.04, 0.0), (0.04, 0.25), (0.08, -0.25),
+                           (0.0, 0.25)):
+            dd = _rotate(d, side_axis, turn) if turn else d
+            tt = target + np.array([0.0, lift, 0.0])
+            elbow = self.rig.elbow_goal(side, tt, dd, start)
+            a, pe, _ = self.rig.solve_arm(side, tt, dd, pose=start, weight=AIR_DIRECTION_WEIGHT,
+                                          elbow=elbow)
+            self.solves += 1
+            tries.append((a, 2.0 * lift + 0.05 * abs(turn) + pe))
+        x = self.depth(side, np.stack([self._full(side, a) for a, _ in tries]))
+        best, best_cost = ang, deep
+        for (a, extra), xx in zip(tries, x):
+            c = max(float(xx), PATH_FREE) + 0.1 * extra
+            if c < best_cost:
+                best, best_cost = a, c
+        return best
 
     def rest(self, side: str, home: str | None = None) -> np.ndarray:
         """The rest pose: with ``home`` (the hand's usual drum), the stick low over it
@@ -371,17 +408,6 @@ class ArmTrack:
     # (quaternions), not angle by angle: an arm raised forward is near the gimbal of its
     # three angles, where two close poses can have far apart angles (a swing).
     ball_limits: tuple[np.ndarray, np.ndarray] | None = None
-
-    def resolve_air(self, planner: ArmPlanner, k: int, spread: float, lower: float) -> bool:
-        """Re-solve air key ``k`` further to the hand's own side and lower (clearance);
-        False when it is not an air key or is already as far as it goes."""
-        args = self.air.get(k)
-        if args is None or args[4] >= MAX_SPREAD:
-            return False
-        hid, h, back, cock, sp = args
-        args[:] = [hid, h * lower, back, cock, min(MAX_SPREAD, sp * spread)]
-        self.angles[k] = planner.above(self.side, hid, args[1], back, cock, args[4])
-        return True
 
     def sample(self, t: np.ndarray) -> np.ndarray:
         """Chain angles at times ``t`` (F,) -> (F, n, 3)."""

@@ -4,7 +4,9 @@ Key poses are chosen per hand; where the two hands work close together (alternat
 one drum, the right hand crossing over to the hi-hat above the left on the snare) the
 eased paths between keys can bring a stick into the other arm. ``repair`` sweeps the
 performance, and where anything interpenetrates it re-solves the nearby *air* keys
-(never an impact) further to each hand's own side and lower, a few rounds at most.
+(never an impact): further to each hand's own side and lower, or higher, or less aside
+(crossed arms), whichever leaves the moves around the key farthest apart and this arm
+clear of the kit, a few rounds at most. ``core.motion.reroute`` then mends what remains.
 
 The test of interpenetration is the one check-motion applies (core.motion.check): the
 upper arm, forearm and stick of each side as capsules.
@@ -13,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from core.motion.arms import ArmPlanner, ArmTrack
+from core.motion.arms import MAX_SPREAD, ArmPlanner, ArmTrack
 from core.motion.collide import forward_many
 from core.motion.rig import SIDE_PREFIX, DrummerRig
 
@@ -84,16 +86,70 @@ def repair(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, length: float
         if not bad.any():
             break
         touched = set()
+        moved = 0
         for t in frames[bad]:
             for side, track in arms.items():
                 k = int(np.searchsorted(track.times, t, side="right")) - 1
                 for kk in (k, k + 1):
-                    if (side, kk) not in touched and track.resolve_air(planner, kk, 1.6, 0.85):
-                        touched.add((side, kk))
-        if not touched:
+                    if (side, kk) in touched or kk not in track.air:
+                        continue
+                    touched.add((side, kk))
+                    moved += _resolve(planner, arms, sample, side, kk)
+        if not moved:
             break
-        changed += len(touched)
+        changed += moved
     return changed
+
+
+# Air key variants (height factor, spread factor, extra back m). Side by side on a drum
+# the hands go apart to their own sides and lower; crossed (the right hand on the hi-hat
+# or crash, the left coming back from the floor tom) that brings them together, and one
+# goes over the other instead.
+VARIANTS = ((0.85, 1.6, 0.0), (1.3, 1.0, 0.0), (0.75, 1.0, 0.0), (1.0, 0.6, 0.0),
+            (1.3, 0.6, 0.0), (0.75, 1.6, 0.0), (1.6, 1.0, 0.0), (1.0, 1.0, 0.08))
+
+
+def _resolve(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, side: str, k: int) -> int:
+    """Re-solve air key ``k`` of ``side`` as the variant that leaves the moves into and out
+    of it the farthest from the other arm and clear of the kit; 1 when it changed."""
+    track = arms[side]
+    hid, h, back, cock, sp = track.air[k]
+    lo = track.times[max(k - 1, 0)]
+    hi = track.times[min(k + 1, len(track.times) - 1)]
+    times = np.linspace(lo, hi, 18)[1:-1]
+
+    def score() -> float:
+        poses = sample(times)
+        return max(float(crossing_depth(planner.rig, poses, MARGIN).max()),
+                   float(planner.depth(side, poses).max()))
+
+    original = track.angles[k].copy()
+    best = (score() - 5e-4, original, None)
+    for fh, fs, fb in VARIANTS:
+        new = [hid, h * fh, back + fb, cock, min(MAX_SPREAD, sp * fs)]
+        track.angles[k] = planner.above(side, hid, new[1], new[2], cock, new[4])
+        x = score()
+        if x < best[0]:
+            best = (x, track.angles[k].copy(), new)
+        if best[0] <= 0.0:
+            break
+    track.angles[k] = best[1]
+    if best[2] is None:
+        return 0
+    track.air[k] = best[2]
+    return 1
+
+
+def crossing_depth(rig: DrummerRig, poses: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """(F,) how far the arms and sticks of the two sides are inside each other (their
+    radii plus ``margin`` minus their distance; negative: apart)."""
+    seg = limb_segments(rig, poses)
+    out = np.full(len(poses), -np.inf)
+    for nr, (p1, q1) in seg["RH"].items():
+        for nl, (p2, q2) in seg["LH"].items():
+            out = np.maximum(out, RADII[nr] + RADII[nl] + margin
+                             - segment_distances(p1, q1, p2, q2))
+    return out
 
 
 def _near(planner: ArmPlanner, arms: dict[str, ArmTrack], frames: np.ndarray,

@@ -9,7 +9,7 @@ import numpy as np
 
 from core.hanim import drummer as D
 from core.kit.model import Kit
-from core.motion import clearance, drums
+from core.motion import clearance, drums, reroute
 from core.motion.arms import ArmPlanner, ArmTrack, build_arm_track
 from core.motion.collide import forward_many
 from core.motion.head import HEAD_CLOCK, head_angles
@@ -63,6 +63,7 @@ class Performance:
                 for f in FEET}
         perf = cls(kit, song, tempo, ss, length, rig, arms, feet, np.zeros((1, 2)), ap)
         clearance.repair(ap, arms, perf._body_angles, length)
+        reroute.reroute(ap, arms, ss, length)  # what still goes through the kit or body
         perf.head_yaw_pitch = perf._head_track()
         return perf
 

@@ -46,7 +46,9 @@ def test_a_drum_moved_into_the_sticks_path_is_found_at_its_strokes():
     song, kit = load_song(ROOT / "songs" / "tom-fill.toml")
     perf = Performance.build(kit, song)
     ops.move_part(kit, "floortom1", "y", 0.05)
-    checks, summary = check_performance(perf)
+    # At twice the default rate: the legs let the drum rise 3 cm, and a quick stroke that
+    # rebounds high can dip into it and out again between two 60 fps frames.
+    checks, summary = check_performance(perf, 2.0 * CHECK_FPS)
     floor = [c for c in checks if c.hitpoint == "floortom1/head"]
     assert floor
     pairs = {p["pair"]: p for p in summary["collisions"]}

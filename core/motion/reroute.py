@@ -1,0 +1,288 @@
+"""The last pass over each hand's keys: what still goes through the kit or the body.
+
+Key poses are chosen clear (``ArmPlanner.impact`` and ``above`` weigh the collision model)
+and moves between drums get via keys (``ArmPlanner.clear_path``), but the eased path
+between two clear keys can still swing the hand into a cymbal above the drum it plays (the
+left hand on the rack tom under the hi-hat) or a stick through a shell on the way. This
+pass samples each hand's track as check-motion will (``core.motion.check``: the arm and
+stick against the body and the kit, the stick allowed on the part it strikes around its
+impact), and where something is deeper than ``LIMIT``:
+
+* an air key next to it (upswing, rebound) is solved again lower, higher, further back or
+  aside, whichever leaves its two moves the least deep;
+* a move between two keys that are not impacts gets a via key at the deepest instant,
+  lifted up and back from where the hand was.
+
+Impacts are never touched (the stick is on its hitpoint at its time), nor the other arm
+(``core.motion.clearance`` keeps the two apart, and runs before this).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from core.motion.arms import EASE_SMOOTH, ArmPlanner, ArmTrack
+from core.motion.collide import forward_many
+from core.timeline import Stroke
+
+LIMIT = 0.003  # m: repair a little before check-motion's 5 mm would fail
+FPS = 60.0  # check-motion's rate
+ROUNDS = 3
+SEGMENT_SAMPLES = 10  # poses checked per move when comparing a key's variants
+# Air key variants: (height factor, extra back m, spread factor), tried in this order.
+AIR_VARIANTS = ((0.7, 0.0, 1.0), (0.5, 0.0, 1.0), (1.0, 0.06, 1.0), (0.7, 0.06, 1.0),
+                (1.35, 0.0, 1.0), (1.0, 0.0, 1.6), (0.7, 0.0, 0.5), (1.35, 0.06, 1.0))
+# Crossed arms: (up m, back m) of the via key of the hand over the other, and of the one
+# under it.
+OVER_MOVES = ((0.06, 0.0), (0.12, 0.0), (0.12, 0.06), (0.18, 0.0), (0.2, 0.1))
+UNDER_MOVES = ((-0.05, 0.06), (-0.08, 0.1), (0.0, 0.12), (-0.12, 0.05), (-0.1, 0.16))
+UNCROSS_ROUNDS = 5
+MAX_TIP_SPEED = 13.0  # m/s: a via key must not make the tip faster (check-motion: 15)
+VIA_LIFTS = ((0.06, 0.0), (0.06, 0.08), (0.12, 0.0), (0.12, 0.1), (0.0, 0.12), (0.2, 0.05))
+
+
+def reroute(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Stroke],
+            length: float) -> int:
+    """Repair every hand's track in place; returns the keys changed or added."""
+    changed = 0
+    for side, track in arms.items():
+        own = [s for s in strokes if s.limb == side]
+        changed += _reroute_hand(planner, side, track, own, length)
+    if len(arms) == 2:
+        for _ in range(UNCROSS_ROUNDS):
+            n = _uncross(planner, arms, strokes, length)
+            if not n:
+                break
+            changed += n
+    return changed
+
+
+def _both(planner: ArmPlanner, arms: dict[str, ArmTrack], times: np.ndarray) -> np.ndarray:
+    poses = np.repeat(planner.rig.seated[None], len(times), axis=0)
+    for track in arms.values():
+        poses[:, track.joints] = track.sample(times)
+    return poses
+
+
+def _tips(planner: ArmPlanner, side: str, poses: np.ndarray) -> np.ndarray:
+    """(F, 3) the stick tip of ``side`` in poses (F, J, 3)."""
+    j, off = planner.rig.skel.site(f"{'r' if side == 'RH' else 'l'}_stick_tip")
+    pos, rot = forward_many(planner.rig, poses)
+    return pos[:, j] + rot[:, j] @ off
+
+
+def _uncross(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Stroke],
+             length: float) -> int:
+    """Where the two arms still pass through each other on a move (the left hand back from
+    the floor tom while the right comes down from the crash to the hi-hat), the hand that
+    is over the other goes higher and the one under it lower and nearer the body, by via
+    keys at the deepest instant, whichever clears it (and keeps each arm off the kit)."""
+    from core.motion.clearance import MARGIN, crossing_depth
+
+    times = np.arange(0.0, length + 0.5 / FPS, 1.0 / FPS)
+    deep = crossing_depth(planner.rig, _both(planner, arms, times), MARGIN)
+    bad = np.flatnonzero(deep > 0.0)
+    if not len(bad):
+        return 0
+    # One repair per run of frames, at its deepest.
+    runs = np.split(bad, np.flatnonzero(np.diff(bad) > 1) + 1)
+    impacts = {side: np.array([t for t, _, _ in tr.impacts]) for side, tr in arms.items()}
+    own = {side: [s for s in strokes if s.limb == side] for side in arms}
+    changed = 0
+    for run in runs:
+        f = run[int(np.argmax(deep[run]))]
+        tm = float(times[f])
+        pose = _both(planner, arms, np.array([tm]))[0]
+        wrist = {side: planner.rig.joint_world(pose, f"{'r' if side == 'RH' else 'l'}_wrist")
+                 for side in arms}
+        over = "RH" if wrist["RH"][1] >= wrist["LH"][1] else "LH"
+        moves = {over: OVER_MOVES, ("LH" if over == "RH" else "RH"): UNDER_MOVES}
+        for side in (over, "LH" if over == "RH" else "RH"):
+            track = arms[side]
+            k = int(np.clip(np.searchsorted(track.times, tm, side="right") - 1, 0,
+                            len(track.times) - 2))
+            if _is_impact(track, k, impacts[side]) or _is_impact(track, k + 1, impacts[side]):
+                continue
+            t0, t1 = track.times[k], track.times[k + 1]
+            if min(tm - t0, t1 - tm) < 0.015:
+                continue
+            grid = _grid(t0, t1)
+
+            def score(side=side, track=track, grid=grid) -> float:
+                poses = _both(planner, arms, grid)
+                tips = _tips(planner, side, poses)
+                speed = np.linalg.norm(np.diff(tips, axis=0), axis=1) / np.diff(grid)
+                # A via that puts this arm into the body or the kit, or snaps the tip, is
+                # no answer, however far apart it takes the arms.
+                worse = (float(_depths(planner, side, track, grid, own[side]).max()) > LIMIT
+                         or float(speed.max(initial=0.0)) > MAX_TIP_SPEED)
+                return float(crossing_depth(planner.rig, poses, MARGIN).max()) + worse
+
+            before = score()
+            at = planner._full(side, track.sample(np.array([tm]))[0])
+            butt, tip = planner.rig.stick(at, side)
+            d = (tip - butt) / np.linalg.norm(tip - butt)
+            best = None
+            for lift, back in moves[side]:
+                ang, _, _ = planner.rig.solve_arm(side, tip + np.array([0.0, lift, -back]), d,
+                                                  pose=at, weight=0.04)
+                planner.solves += 1
+                _insert(track, k, tm, ang)
+                x = score()
+                _remove(track, k + 1)
+                if best is None or x < best[0]:
+                    best = (x, ang)
+                if x <= 0.0:
+                    break
+            if best[0] < before - 5e-4:
+                _insert(track, k, tm, best[1])
+                changed += 1
+                if best[0] <= 0.0:
+                    break
+    return changed
+
+
+def _depths(planner: ArmPlanner, side: str, track: ArmTrack, times: np.ndarray,
+            strokes: list[Stroke]) -> np.ndarray:
+    """(F,) the deepest penetration of this hand's arm and stick at ``times``."""
+    model, own = planner.collision()
+    if not len(own[side]) or not len(times):
+        return np.zeros(len(times))
+    poses = np.repeat(planner.rig.seated[None], len(times), axis=0)
+    poses[:, track.joints] = track.sample(times)
+    part, trim = model.contacts(strokes, times)
+    pen = model.penetrations(poses, part, trim)
+    return pen[:, own[side]].max(axis=1).astype(float)
+
+
+def _reroute_hand(planner: ArmPlanner, side: str, track: ArmTrack, strokes: list[Stroke],
+                  length: float) -> int:
+    if len(track.times) < 2:
+        return 0
+    impact_times = np.array([t for t, _, _ in track.impacts])
+    changed = 0
+    times = np.arange(0.0, length + 0.5 / FPS, 1.0 / FPS)
+    for _ in range(ROUNDS):
+        deep = _depths(planner, side, track, times, strokes)
+        bad = times[deep > LIMIT]
+        if not len(bad):
+            break
+        intervals = sorted(set(np.clip(np.searchsorted(track.times, bad, side="right") - 1,
+                                       0, len(track.times) - 2).tolist()))
+        done_keys: set[int] = set()
+        inserted = 0
+        for k in intervals:
+            k += inserted
+            air = [kk for kk in (k, k + 1) if kk in track.air and kk not in done_keys]
+            for kk in air:
+                done_keys.add(kk)
+                changed += _reroute_air(planner, side, track, kk, strokes)
+            if _is_impact(track, k, impact_times) or _is_impact(track, k + 1, impact_times):
+                continue
+            if air and _segment_depth(planner, side, track, k, strokes) <= LIMIT:
+                continue
+            if _via(planner, side, track, k, strokes):
+                inserted += 1
+                changed += 1
+    return changed
+
+
+def _is_impact(track: ArmTrack, k: int, impact_times: np.ndarray) -> bool:
+    if not len(impact_times):
+        return False
+    i = int(np.clip(np.searchsorted(impact_times, track.times[k]), 0, len(impact_times) - 1))
+    return any(abs(impact_times[j] - track.times[k]) < 1e-9
+               for j in (i - 1, i) if 0 <= j < len(impact_times))
+
+
+def _segment_depth(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
+                   strokes: list[Stroke]) -> float:
+    times = _grid(track.times[k], track.times[k + 1])
+    return float(_depths(planner, side, track, times, strokes).max())
+
+
+def _span(track: ArmTrack, k: int) -> np.ndarray:
+    """Sample times over the moves into and out of key ``k`` (ends excluded)."""
+    lo = track.times[max(k - 1, 0)]
+    hi = track.times[min(k + 1, len(track.times) - 1)]
+    return _grid(lo, hi)
+
+
+def _grid(lo: float, hi: float) -> np.ndarray:
+    """Times strictly between ``lo`` and ``hi``: every frame check-motion samples there
+    (and the frames halfway between), at least SEGMENT_SAMPLES of them."""
+    step = 0.5 / FPS
+    grid = np.arange(np.ceil(lo / step) * step, hi, step)
+    grid = grid[(grid > lo + 1e-9) & (grid < hi - 1e-9)]
+    if len(grid) >= SEGMENT_SAMPLES:
+        return grid
+    return lo + (hi - lo) * np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2)[1:-1]
+
+
+def _reroute_air(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
+                 strokes: list[Stroke]) -> int:
+    """Solve air key ``k`` again as the variant whose two moves are the least deep."""
+    args = track.air[k]
+    hid, h, back, cock, sp = args
+    times = _span(track, k)
+    original = track.angles[k].copy()
+    best = (float(_depths(planner, side, track, times, strokes).max()), original, list(args))
+    for fh, fb, fs in AIR_VARIANTS:
+        new = [hid, h * fh, back + fb, cock, sp * fs]
+        track.angles[k] = planner.above(side, hid, new[1], new[2], cock, new[4])
+        x = float(_depths(planner, side, track, times, strokes).max())
+        if x < best[0] - 5e-4:
+            best = (x, track.angles[k].copy(), new)
+        if best[0] <= LIMIT:
+            break
+    track.angles[k] = best[1]
+    track.air[k] = best[2]
+    return int(best[1] is not original)
+
+
+def _via(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
+         strokes: list[Stroke]) -> bool:
+    """A via key in the move from key ``k`` to ``k + 1``, at its deepest instant, lifted
+    up and back from the path's pose there; False when no lift clears it better."""
+    t0, t1 = track.times[k], track.times[k + 1]
+    if t1 - t0 < 0.04:
+        return False
+    times = _grid(t0, t1)
+    deep = _depths(planner, side, track, times, strokes)
+    f = int(np.argmax(deep))
+    tm = float(times[f])
+    at = planner._full(side, track.sample(np.array([tm]))[0])
+    butt, tip = planner.rig.stick(at, side)
+    d = (tip - butt) / np.linalg.norm(tip - butt)
+    best = None
+    for lift, back in VIA_LIFTS:
+        target = tip + np.array([0.0, lift, -back])
+        ang, _, _ = planner.rig.solve_arm(side, target, d, pose=at, weight=0.04)
+        planner.solves += 1
+        x = float(planner.depth(side, planner._full(side, ang)[None])[0])
+        if best is None or x < best[0]:
+            best = (x, ang)
+        if x <= LIMIT:
+            break
+    if best is None or best[0] >= float(deep[f]):
+        return False
+    _insert(track, k, tm, best[1])
+    after = float(_depths(planner, side, track, _grid(t0, t1), strokes).max())
+    if after >= float(deep[f]):  # the via made it no better: take it out again
+        _remove(track, k + 1)
+        return False
+    return True
+
+
+def _insert(track: ArmTrack, k: int, t: float, ang: np.ndarray) -> None:
+    """A key at time ``t`` between keys ``k`` and ``k + 1``, eased smoothly both ways."""
+    track.times = np.insert(track.times, k + 1, t)
+    track.angles = np.insert(track.angles, k + 1, ang, axis=0)
+    track.ease = np.insert(track.ease, k, EASE_SMOOTH)
+    track.air = {(i if i <= k else i + 1): v for i, v in track.air.items()}
+
+
+def _remove(track: ArmTrack, k: int) -> None:
+    track.times = np.delete(track.times, k)
+    track.angles = np.delete(track.angles, k, axis=0)
+    track.ease = np.delete(track.ease, k - 1)
+    track.air = {(i if i < k else i - 1): v for i, v in track.air.items() if i != k}
