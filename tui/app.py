@@ -372,7 +372,7 @@ class DrumtutorApp(App):
                 view.worker.set_kit(view.drawn_kit(self.doc.kit))
                 self._apply_camera()
         self.grid.follow_rows()
-        self.grid.refresh(layout=True)
+        self.grid.redraw()
         self.refresh_header()
         self._derive()
         self._request_frame()

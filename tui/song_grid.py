@@ -13,15 +13,15 @@ every key.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import ClassVar
 
-from rich.segment import Segment
-from rich.style import Style
+from rich.cells import cell_len
 from rich.text import Text
 from textual.binding import Binding
 from textual.geometry import Region
 from textual.strip import Strip
+from textual.visual import Visual, visualize
 from textual.widget import Widget
 
 from core.document import (
@@ -47,6 +47,16 @@ from core.song.model import (
     Note,
 )
 from core.textview import velocity_char
+from tui import grid_render
+from tui.grid_render import (
+    GridLines,
+    GridState,
+    Sticking,
+    label_width,
+    meter_label,
+    offset_text,
+    step_columns,
+)
 
 VELOCITY_STEP = 8
 VOLUME_STEPS = 10  # a row's volume moves in tenths: 10 %
@@ -54,38 +64,7 @@ VOLUME_STEPS = 10  # a row's volume moves in tenths: 10 %
 VELOCITY_PRESETS = {"1": ("ghost", 25), "2": ("soft", 50), "3": ("medium", 75),
                     "4": ("loud", 100), "5": ("accent", 127)}
 EDIT_STEPS = (0, 1, 2, 4, 8)
-LABEL_WIDTH = 10  # "right hand"
-# Velocity as the light's intensity (SPEC §3): a colour per character of . : o O @.
-_VELOCITY_COLOURS = ("#5f6f8f", "#7f9fcf", "#9fdfff", "#ffd75f", "#ff5f3f")
-_EMPTY_BEAT = Style(color="#6c6c6c")
-_EMPTY = Style(color="#3a3a3a")
-_SEPARATOR = Style(color="#808080")
-_CURSOR = Style(reverse=True, bold=True)
-_SELECTED = Style(bgcolor="#303f6f")
-_PLAYING = Style(bgcolor="#005f00")
-_LABEL = Style(color="#bcbcbc")
-_LABEL_CURSOR = Style(color="#ffffff", bold=True)
-_STALE = Style(color="#585858", italic=True)
-_STICK = {"R": Style(color="#87d7ff"), "L": Style(color="#ffaf5f"),
-          "B": Style(color="#ff5fff", bold=True)}
-# A hand the user set is drawn bold, underlined, on a dark field: it is what they wrote.
-_SET = Style(bold=True, underline=True, bgcolor="#3a3a00")
-# The note cell's character: a grace note or a hi-hat state outranks the velocity
-# character (the colour still tells the velocity); the cursor line says everything.
-_GRACE_CHARS = {"flam": "f", "drag": "d"}
-_HIHAT_CHARS = {"open": "○", "half": "◐", "closed": "+"}
-
-
-@dataclass
-class Sticking:
-    """Per step of the current block: the hands' and the feet's letters; which hand
-    letters the user set (the rest the planner chose); grace strokes in lower case."""
-
-    revision: int
-    right: dict[int, str]
-    left: dict[int, str]
-    feet: dict[int, str]
-    set_steps: frozenset = frozenset()  # (limb letter, step) set by the user
+_STRIP_CACHE_LINES = 512  # converted lines kept (a song's blocks, cursor places, ...)
 
 
 def sticking_for_block(strokes: list, block: int, revision: int) -> Sticking:
@@ -110,13 +89,6 @@ def sticking_for_block(strokes: list, block: int, revision: int) -> Sticking:
             feet.setdefault(s.step, set()).add(s.limb[0])
     both = {k: ("B" if len(v) > 1 else next(iter(v))) for k, v in feet.items()}
     return Sticking(revision, right, left, both, frozenset(set_steps))
-
-
-def _meter_label(meter: Meter) -> str:
-    groups = {(6, 8): "2 dotted quarters", (9, 8): "3 dotted quarters",
-              (12, 8): "4 dotted quarters", (7, 8): "2+2+3 eighths"}
-    return f"{meter}   " + groups.get((meter.numerator, meter.denominator),
-                                       f"{meter.numerator} quarter beats")
 
 
 class SongGrid(Widget, can_focus=True):
@@ -191,13 +163,19 @@ class SongGrid(Widget, can_focus=True):
         self._hid: str | None = None  # the cursor's row, kept when rows come and go
         self.sticking: Sticking | None = None
         self.play_at: tuple[int, int] | None = None  # (block, step) being heard
-        # Drawing (link-friendly): ``render()`` builds the grid without the playhead; its
-        # lines are cached as strips and the playhead is laid over one column in
-        # ``render_line``, so a moving playhead repaints 1-cell regions, not the grid.
-        self._cell_lines: list[tuple[int, int]] = []  # (line, x of step 0) of each cell row
-        self._step_columns: list[int] = []  # the column of each step after x of step 0
-        self._stale = True
+        self._sticking_blocks: dict[int, list] = {}  # the strokes of each block
+        self._sticking_revision = -1
+        # Drawing (link-friendly, see "drawing" below): the lines as last drawn, their
+        # strips, and the strips of every line converted lately.
+        self._grid: GridLines | None = None
+        self._stale = True  # the lines must be drawn again
+        self._strips: list[Strip] = []
+        self._rows: list[int] = []  # the first strip of each line
+        self._cell_rows: set[int] = set()  # the strips that carry the playhead
+        self._strips_key: tuple | None = None
+        self._strip_cache: dict[tuple, list[Strip]] = {}
         self._playhead_only = False
+        self._layout_key: tuple | None = None
 
     # ---- state kept valid across edits -----------------------------------------------
     @property
@@ -236,13 +214,20 @@ class SongGrid(Widget, can_focus=True):
         return (song.block_start_step(self.block) + self.step) * song.step_seconds()
 
     def set_sticking(self, strokes: list, revision: int) -> None:
-        self.sticking = sticking_for_block(strokes, self.block, revision)
-        self._strokes = strokes
-        self.refresh(layout=True)
+        """The planner's strokes for ``revision``: grouped by block once, so following
+        the playhead into the next block is a look-up, not a pass over the song."""
+        by_block: dict[int, list] = {}
+        for s in strokes:
+            by_block.setdefault(s.block, []).append(s)
+        self._sticking_blocks = by_block
+        self._sticking_revision = revision
+        self._rebuild_sticking()
+        self.refresh()
 
     def _rebuild_sticking(self) -> None:
-        if self.sticking is not None and hasattr(self, "_strokes"):
-            self.sticking = sticking_for_block(self._strokes, self.block, self.sticking.revision)
+        if self._sticking_revision >= 0:
+            self.sticking = sticking_for_block(self._sticking_blocks.get(self.block, []),
+                                               self.block, self._sticking_revision)
 
     # ---- the selection ------------------------------------------------------------------
     def selection(self) -> tuple[int, int, int, int] | None:
@@ -281,9 +266,18 @@ class SongGrid(Widget, can_focus=True):
     def _moved(self) -> None:
         self.clamp()
         self._hid = self.cursor_hid()
-        self.refresh(layout=True)
+        self.redraw()
         self.call_after_refresh(self._show_cursor)
         self.app.cursor_moved()
+
+    def redraw(self) -> None:
+        """Repaint; the screen's layout only when the grid's size may have changed (the
+        rows, the labels, the block's length): a layout pass costs every key."""
+        song = self.doc.song
+        key = (tuple(self.hids()), song.blocks[min(self.block, len(song.blocks) - 1)].length,
+               song.meter)
+        self.refresh(layout=key != self._layout_key)
+        self._layout_key = key
 
     def _show_cursor(self) -> None:
         """Scroll the editor (a small terminal) so the cursor's cell stays in sight."""
@@ -392,7 +386,7 @@ class SongGrid(Widget, can_focus=True):
             return
         self.note_offset = min(max(self.note_offset + delta, -1), 1)
         self.refresh()
-        self.app.status(f"offset {_offset_text(self.note_offset)} of a step")
+        self.app.status(f"offset {offset_text(self.note_offset)} of a step")
 
     def action_edit_step(self) -> None:
         i = EDIT_STEPS.index(self.edit_step) if self.edit_step in EDIT_STEPS else 0
@@ -667,7 +661,7 @@ class SongGrid(Widget, can_focus=True):
 
         now = self.doc.song.meter
         options = [(f"{n}/{d}", ("● " if (n, d) == (now.numerator, now.denominator)
-                                 else "  ") + _meter_label(Meter(n, d)))
+                                 else "  ") + meter_label(Meter(n, d)))
                    for n, d in SUPPORTED_METERS]
 
         def chosen(oid: str | None) -> None:
@@ -706,18 +700,11 @@ class SongGrid(Widget, can_focus=True):
 
     # ---- the mouse, as in the thesis: click strikes, right click deletes ---------------
     def _label_width(self) -> int:
-        return max([len(h) for h in self.hids()] + [LABEL_WIDTH])
+        return label_width(self.hids())
 
     def _columns(self, length: int) -> list[int]:
         """The column (after the labels) of each step: a separator before each beat."""
-        beats = set(self.doc.song.meter.beats)
-        out, col = [], 0
-        for s in range(length):
-            if s and s in beats:
-                col += 1
-            out.append(col)
-            col += 1
-        return out
+        return step_columns(self.doc.song.meter, length)
 
     def cell_at(self, x: int, y: int) -> tuple[int, int] | None:
         """(row, step) under content offset (x, y), or None off the note cells."""
@@ -744,6 +731,11 @@ class SongGrid(Widget, can_focus=True):
             self.action_strike()
 
     # ---- drawing ------------------------------------------------------------------------
+    # The picture is ``tui/grid_render.py``'s lines of styled runs. Each line becomes
+    # strips through Textual's own conversion (so the picture is exactly Textual's), once:
+    # the strips are cached by the line's runs. A repaint of the grid compares the new
+    # lines with those on screen and repaints only the cells that differ, and the
+    # playhead is laid over the cached strips of one column (``render_line``).
     def get_content_height(self, container, viewport, width: int) -> int:
         return len(self.hids()) + 7
 
@@ -751,91 +743,96 @@ class SongGrid(Widget, can_focus=True):
         cols = self._columns(self.doc.song.blocks[self.block].length)
         return self._label_width() + 3 + (cols[-1] + 1 if cols else 0)
 
-    def render(self) -> Text:
+    def _state(self) -> GridState:
         self.clamp()
-        doc = self.doc
-        song = doc.song
-        meter = song.meter
-        block = song.blocks[self.block]
-        hids = self.hids()
-        beats = set(meter.beats)
-        width = self._label_width()
-        cursor_hid = self.cursor_hid()
-        sel = self.selection()
-        out = Text(no_wrap=True, overflow="crop")
-        self._cell_lines = []
-        self._step_columns = self._columns(block.length)
+        return GridState(self.doc.song, self.block, tuple(self.hids()), self.row, self.step,
+                         self.selection(), self.velocity, self.note_offset, self.edit_step,
+                         self.sticking, self.doc.revision)
 
-        out.append(f"block {self.block + 1}/{len(song.blocks)}", Style(bold=True))
-        out.append(f"  {block.length}/{meter.bar_steps} steps  {meter}  vel {self.velocity} "
-                   f"{velocity_char(self.velocity)}")
-        if meter.allows_offsets:
-            out.append(f"  offset {_offset_text(self.note_offset)}")
-        if self.edit_step:
-            out.append(f"  step +{self.edit_step}")
-        out.append("\n")
+    def _lines(self) -> GridLines:
+        """The grid's lines now (drawn again after any change but the playhead's)."""
+        if self._stale or self._grid is None:
+            self._grid = grid_render.draw(self._state())
+            self._stale = False
+        return self._grid
 
-        def cells(draw, r: int | None = None) -> None:
-            plain = out.plain
-            self._cell_lines.append((plain.count("\n"), len(plain) - plain.rfind("\n") - 1))
-            for s in range(block.length):
-                if s and s in beats:
-                    out.append("│", _SEPARATOR)
-                text, style = draw(s)
-                if r is not None and sel and sel[0] <= r <= sel[1] and sel[2] <= s <= sel[3]:
-                    style = style + _SELECTED
-                out.append(text, style)
-            out.append("\n")
+    def render(self) -> Text:
+        return grid_render.grid_text(self._lines())
 
-        out.append(" " * (width + 3))
-        numbers = {b: str(i + 1) for i, b in enumerate(meter.beats)}
-        cells(lambda s: (numbers.get(s, " "), _LABEL))
-        for r, hid in enumerate(hids):
-            row = song.row(hid)
-            out.append(f"{hid:<{width}} ", _LABEL_CURSOR if hid == cursor_hid else _LABEL)
-            out.append("M" if row.mute else ("S" if row.solo else " "),
-                       Style(color="#ff5f5f" if row.mute else "#5fff5f", bold=True))
-            out.append(" ")
+    @property
+    def _cell_lines(self) -> list[tuple[int, int]]:
+        """(screen line, x of step 0) of each line of cells, as last drawn."""
+        grid, rows = self._grid, self._rows
+        if grid is None or not rows:
+            return []
+        return [(rows[i], grid.x0) for i in grid.cell_lines]
 
-            def note_cell(s, hid=hid, r=r):
-                n = block.note(hid, s)
-                if n is None:
-                    text, style = ("-", _EMPTY_BEAT) if s in beats or s % 4 == 0 else (
-                        "·", _EMPTY)
-                else:
-                    level = min(4, (n.velocity - 1) * 5 // 128)
-                    text = _note_char(n)
-                    style = Style(color=_VELOCITY_COLOURS[level], bold=level >= 3,
-                                  underline=n.hand is not None)
-                if r == self.row and s == self.step:
-                    style = style + _CURSOR
-                return text, style
+    def _convert(self, line, y: int, width: int) -> list[Strip]:
+        """Line ``y``'s strips by Textual's own conversion, cached by its runs (a line
+        wider than the grid wraps as the whole text would). The line is converted below
+        ``y`` blank lines: the strips carry the offsets (x, y) of their cells, as in the
+        whole text's, for the mouse."""
+        key = (line, y, width, self.visual_style)
+        strips = self._strip_cache.get(key)
+        if strips is None:
+            if len(self._strip_cache) >= _STRIP_CACHE_LINES:
+                self._strip_cache.clear()
+            text = Text("\n" * y, no_wrap=True, overflow="crop")
+            text.append_text(grid_render.line_text(line))
+            strips = Visual.to_strips(self, visualize(self, text), width, None,
+                                      self.visual_style)[y:]
+            self._strip_cache[key] = strips
+        return strips
 
-            cells(note_cell, r)
-        stale = self.sticking is None or self.sticking.revision != doc.revision
-        for name, attr in (("right hand", "right"), ("left hand", "left"), ("feet", "feet")):
-            label = f"{name}{'…' if stale else ''}"
-            out.append(f"{label:<{width}}   ", _STALE if stale else _LABEL)
-            marks = getattr(self.sticking, attr) if self.sticking else {}
-            set_steps = self.sticking.set_steps if self.sticking else frozenset()
+    def _strips_now(self) -> list[Strip]:
+        grid = self._lines()
+        key = (grid, self.size, self.visual_style, self.text_selection)
+        if key == self._strips_key:
+            return self._strips
+        width, height = self.size
+        if self.text_selection is not None:
+            # A mouse selection spans lines: Textual's conversion of the whole text.
+            self._render_content()
+            strips = list(self._render_cache.lines)
+            rows = list(range(len(grid.lines)))
+        else:
+            strips, rows = [], []
+            for line in grid.lines:
+                rows.append(len(strips))
+                strips.extend(self._convert(line, len(strips), width))
+            strips = strips[:height]
+        self._strips, self._rows, self._strips_key = strips, rows, key
+        self._cell_rows = {rows[i] for i in grid.cell_lines if i < len(rows)}
+        return strips
 
-            def stick_cell(s, marks=marks, set_steps=set_steps):
-                m = marks.get(s, " ")
-                if stale:
-                    return m, _STALE
-                style = _STICK.get(m.upper(), _LABEL)
-                if (m, s) in set_steps:
-                    style = style + _SET
-                return m, style
-
-            cells(stick_cell)
-        out.append(self._cursor_line(block, cursor_hid), _LABEL)
-        return out
+    def _exchange_repaint_regions(self):
+        """Textual asks (once a frame, before painting) what to repaint: a repaint of the
+        whole grid becomes the spans of cells that changed since it was last painted."""
+        regions = super()._exchange_repaint_regions()
+        whole = self.outer_size.region
+        drawn, drawn_key = self._grid, self._strips_key
+        if whole not in regions or drawn is None or drawn_key is None:
+            return regions
+        if drawn_key[1:] != (self.size, self.visual_style, None):
+            return regions  # resized, refocused, a mouse selection: all of it
+        width = self.size.width
+        new = self._lines()
+        if (len(new.lines) != len(drawn.lines) or len(new.lines) > self.size.height
+                or any(_cells(line) > width for line in (*new.lines, *drawn.lines))):
+            return regions  # lines come or go or wrap: all of it
+        keep = [r for r in regions if r != whole]
+        dx, dy = self.content_offset
+        for y, (old, line) in enumerate(zip(drawn.lines, new.lines)):
+            span = grid_render.changed_span(old, line)
+            if span is not None:
+                x0, x1 = span
+                keep.append(Region(x0 + dx, y + dy, x1 - x0, 1))
+        return keep
 
     # ---- the playhead, drawn over the cached lines ---------------------------------------
     def set_play_at(self, at: tuple[int, int] | None) -> None:
         """Move the playhead: only its old and new columns are repainted (unless the
-        block changes, which redraws the grid)."""
+        block changes: then only the cells that differ from the old block's)."""
         if at == self.play_at:
             return
         old, self.play_at = self.play_at, at
@@ -843,7 +840,7 @@ class SongGrid(Widget, can_focus=True):
             self.block = at[0]  # follow the music, as trackers do
             self.anchor = None
             self._rebuild_sticking()
-            self.refresh(layout=True)
+            self.redraw()
             return
         regions = [r for r in (self._playhead_region(old), self._playhead_region(at)) if r]
         if regions:
@@ -854,68 +851,42 @@ class SongGrid(Widget, can_focus=True):
                 self._playhead_only = False
 
     def _playhead_x(self, at: tuple[int, int] | None) -> int | None:
-        if at is None or at[0] != self.block or not self._cell_lines:
+        grid = self._grid
+        if at is None or at[0] != self.block or grid is None or not self._rows:
             return None
-        if not 0 <= at[1] < len(self._step_columns):
+        if not 0 <= at[1] < len(grid.step_columns):
             return None
-        return self._cell_lines[0][1] + self._step_columns[at[1]]
+        return grid.x0 + grid.step_columns[at[1]]
 
     def _playhead_region(self, at: tuple[int, int] | None) -> Region | None:
         x = self._playhead_x(at)
-        if x is None:
+        cells = self._cell_lines
+        if x is None or not cells:
             return None
-        top, bottom = self._cell_lines[0][0], self._cell_lines[-1][0]
+        top, bottom = cells[0][0], cells[-1][0]
         return Region(x, top, 1, bottom - top + 1)
 
     def _set_dirty(self, *regions: Region) -> None:
-        # Any repaint but the playhead's own rebuilds the cached lines on the next draw.
+        # Any repaint but the playhead's own draws the lines again on the next paint.
         if not (regions and self._playhead_only):
             self._stale = True
         super()._set_dirty(*regions)
 
     def render_line(self, y: int) -> Strip:
-        if self._stale or self._render_cache.size != self.size:
-            self._render_content()
-            self._stale = False
+        strips = self._strips_now()
         self._dirty_regions.clear()
         try:
-            line = self._render_cache.lines[y]
+            line = strips[y]
         except IndexError:
             return Strip.blank(self.size.width, self.visual_style.rich_style)
         x = self._playhead_x(self.play_at)
-        if x is None or x >= line.cell_length or not any(r == y for r, _ in self._cell_lines):
+        if x is None or y not in self._cell_rows:
             return line
-        left, cell, right = line.divide([x, x + 1, line.cell_length])
-        cell = Strip(Segment.apply_style(cell, post_style=_PLAYING), 1)
-        return Strip.join([left, cell, right])
-
-    def _cursor_line(self, block, hid: str | None) -> str:
-        if hid is None:
-            return "the kit has no hitpoints: add a drum in the kit editor (F2)"
-        meter = self.doc.song.meter
-        beat = meter.beat_of(self.step)
-        sub = self.step - meter.beats[beat]
-        where = f"{hid}  step {self.step + 1} (beat {beat + 1} + {sub}/32)"
-        volume = f"   row volume {round(self.doc.song.row(hid).volume * 100)} %"
-        n = block.note(hid, self.step)
-        if n is None:
-            return f"{where}: empty{volume}"
-        extra = "".join(f", {w}" for w in (
-            {"R": "right hand (set)", "L": "left hand (set)"}.get(n.hand or ""),
-            n.grace, f"hi-hat {n.hihat}" if n.hihat else None) if w)
-        offset = f", offset {_offset_text(n.offset)}" if n.offset else ""
-        return f"{where}: velocity {n.velocity}{offset}{extra}{volume}"
+        return grid_render.with_playhead(line, x)
 
 
-def _note_char(n: Note) -> str:
-    if n.grace:
-        return _GRACE_CHARS[n.grace]
-    if n.hihat:
-        return _HIHAT_CHARS[n.hihat]
-    if n.offset:
-        return "<" if n.offset < 0 else ">"
-    return velocity_char(n.velocity)
-
-
-def _offset_text(offset: int) -> str:
-    return {-1: "-1/3", 0: "0", 1: "+1/3"}[offset]
+def _cells(line) -> int:
+    """The line's width in cells; a character wider than a cell (a hitpoint's name)
+    counts as too wide, so such a line is repainted whole rather than by cell."""
+    chars = sum(len(text) for text, _ in line)
+    return chars if sum(cell_len(text) for text, _ in line) == chars else 1 << 30

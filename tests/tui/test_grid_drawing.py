@@ -1,11 +1,22 @@
-"""The grid's drawing is link-friendly: the playhead is laid over one column of cached
-lines, so moving it repaints that column, never the whole grid."""
+"""The grid's drawing is link-friendly and cheap on the UI thread: its lines are converted
+to strips once and cached, a repaint sends only the cells that changed, and the playhead
+is laid over one column of the cached lines, so moving it repaints that column only.
+What is on screen stays exactly what Textual's own conversion of the whole text gives."""
 from __future__ import annotations
 
+import io
+import re
+
 from rich.color import Color
+from rich.console import Console
 
 from core.textview import velocity_char
-from tests.tui.conftest import SIZE, make_app, wait_until
+from tests.tui.conftest import ROOT, SIZE, make_app, wait_until
+from tui import grid_render
+
+GREEN = Color.parse("#005f00")
+SGR_OR_MOVE = re.compile(r"\x1b\[[0-9;]*[mH]")
+MOVE = re.compile(r"\x1b\[(\d+);(\d+)H")
 
 
 def _bg(strip, x: int):
@@ -19,33 +30,87 @@ def _bg(strip, x: int):
     return None
 
 
-GREEN = Color.parse("#005f00")
+def _segments(strips):
+    return [[(seg.text, seg.style, seg.control) for seg in strip] for strip in strips]
 
 
-async def test_playhead_repaints_its_column_only(rock):
+class Written:
+    """What the app would write to the terminal: each screen update rendered as a real
+    terminal gets it (truecolor), with the cells each piece covers."""
+
+    def __init__(self, app) -> None:
+        self.console = Console(color_system="truecolor", force_terminal=True,
+                               width=SIZE[0], file=io.StringIO())
+        self.updates: list[str] = []
+        self.paused = False
+        real = app._display
+
+        def display(screen, renderable):
+            if (not self.paused and renderable is not None
+                    and hasattr(renderable, "render_segments")):
+                self.updates.append(renderable.render_segments(self.console))
+            return real(screen, renderable)
+
+        app._display = display
+
+    def clear(self) -> None:
+        self.updates.clear()
+
+    @property
+    def bytes(self) -> int:
+        return sum(len(u.encode()) for u in self.updates)
+
+    def cells(self) -> set[tuple[int, int]]:
+        """(x, y) of every cell written (0-based screen cells)."""
+        out = set()
+        for update in self.updates:
+            pieces = MOVE.split(update)
+            # [before, row, col, text, row, col, text, ...]
+            for i in range(1, len(pieces) - 2, 3):
+                y, x = int(pieces[i]) - 1, int(pieces[i + 1]) - 1
+                text = SGR_OR_MOVE.sub("", pieces[i + 2]).replace("\r", "").replace("\n", "")
+                out.update((x + k, y) for k in range(len(text)))
+        return out
+
+    def text(self) -> str:
+        return "".join(SGR_OR_MOVE.sub("", u) for u in self.updates)
+
+
+def _line(app, y: int) -> str:
+    return "".join(seg.text for seg in app.grid.render_line(y))
+
+
+def _grid_origin(app):
+    """The screen offset of the grid's content (its padding and the editor's scroll)."""
+    grid = app.grid
+    region = grid.content_region
+    return region.x, region.y
+
+
+async def test_playhead_repaints_its_column_only(rock, monkeypatch):
     kit, song = rock
     app = make_app(kit, song)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
         grid = app.grid
-        renders = []
-        real = grid.render
-        grid.render = lambda: (renders.append(1), real())[1]
+        draws = []
+        real = grid_render.draw
+        monkeypatch.setattr(grid_render, "draw", lambda st: (draws.append(1), real(st))[1])
         grid.refresh()
         await pilot.pause()
-        assert renders, "a full refresh draws the grid"
+        assert draws, "a full refresh draws the grid"
         line, x0 = grid._cell_lines[1]  # the first hitpoint's row
-        # Step 5 sits after one beat separator (8 steps a beat in 4/4).
+        # Step 9 sits after one beat separator (8 steps a beat in 4/4).
         grid.set_play_at((0, 9))
         await pilot.pause()
-        count = len(renders)
+        count = len(draws)
         strip = grid.render_line(line)
         assert _bg(strip, x0 + 9 + 1) == GREEN
         assert _bg(strip, x0 + 8 + 1) != GREEN
         for step in range(10, 20):
             grid.set_play_at((0, step))
             await pilot.pause()
-        assert len(renders) == count, "moving the playhead must not rebuild the grid"
+        assert len(draws) == count, "moving the playhead must not draw the grid again"
         strip = grid.render_line(line)
         assert _bg(strip, x0 + 19 + 2) == GREEN
         assert _bg(strip, x0 + 9 + 1) != GREEN
@@ -57,9 +122,138 @@ async def test_playhead_repaints_its_column_only(rock):
         await pilot.pause()
         assert _bg(grid.render_line(line), x0 + 19 + 2) != GREEN
         await pilot.press("space")
-        await wait_until(pilot, lambda: len(renders) > count)
+        await wait_until(pilot, lambda: len(draws) > count)
         note = app.doc.song.blocks[0].note(grid.cursor_hid(), 0)
         row, x = grid._cell_lines[1 + grid.row]
         text = "".join(seg.text for seg in grid.render_line(row))
         assert text[x] == velocity_char(note.velocity)
 
+
+async def _same_as_textuals_conversion(app) -> None:
+    grid = app.grid
+    ours = _segments(grid._strips_now())
+    grid._render_content()  # Textual's own conversion of the whole text
+    theirs = _segments(grid._render_cache.lines)
+    assert ours == theirs
+
+
+async def test_lines_convert_exactly_as_the_whole_text_would(rock):
+    """Line by line, cached, the strips are Textual's own: the same cells, styles and
+    segments (an earlier conversion of our own changed the snapshots)."""
+    app = make_app(*rock)
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+        await _same_as_textuals_conversion(app)  # focused, the sticking derived
+        await pilot.press("down", "down", "right", "shift+right", "shift+down", "plus", "e")
+        await _same_as_textuals_conversion(app)  # a selection, another velocity, edit step
+        await pilot.press("escape", "space", "R", "g")  # a note set to the right hand, a flam
+        await _same_as_textuals_conversion(app)  # the sticking stale until derived again
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+        await _same_as_textuals_conversion(app)  # the hand the user set, drawn as such
+        app.grid.blur()
+        await pilot.pause()
+        await _same_as_textuals_conversion(app)  # unfocused: another background
+
+
+async def test_six_eight_at_80x24_converts_the_same(rock):
+    from core.loading import open_song_or_kit
+
+    kit, song, _ = open_song_or_kit(ROOT / "songs" / "waltz.toml")
+    app = make_app(kit, song)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+        await pilot.press("n", "comma")  # the next block; no offsets in 6/8: refused
+        await _same_as_textuals_conversion(app)
+
+
+async def test_a_key_repaints_only_the_cells_it_changes(rock):
+    app = make_app(*rock)
+    written = Written(app)
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+        await pilot.pause()
+        _, gy = _grid_origin(app)
+        status_y = app.query_one("#status").region.y
+        written.clear()
+        await pilot.press("plus")  # the velocity for new notes: the header says it
+        await wait_until(pilot, lambda: "vel 108" in _line(app, 0) and written.updates)
+        grid_cells = {(x, y) for x, y in written.cells() if y != status_y}
+        # "vel 100 O" became "vel 108 O": the changed characters, on the header line only.
+        assert grid_cells and all(y == gy for _, y in grid_cells), sorted(grid_cells)
+        assert len(grid_cells) <= 3, sorted(grid_cells)
+        # A cursor move: the old and the new cell, the two labels and the cursor's line.
+        written.clear()
+        await pilot.press("right")
+        cursor_line = 2 + len(app.grid.hids()) + 3
+        await wait_until(pilot, lambda: "step 2 (beat 1" in _line(app, cursor_line)
+                         and written.updates)
+        rows = {y - gy for _, y in written.cells() if y != status_y}
+        first_hitpoint = 2
+        assert rows == {first_hitpoint, cursor_line}, rows
+        # The playhead into the next block: only the cells in which the blocks differ
+        # (the rock demo's blocks differ in a few notes), never the whole grid again.
+        grid = app.grid
+        grid.set_play_at((0, 31))
+        await pilot.pause()
+        old = grid._lines()
+        written.clear()
+        grid.set_play_at((1, 0))
+        await wait_until(pilot, lambda: grid.block == 1 and written.updates)
+        await pilot.pause()
+        new = grid._lines()
+        differ = sum(a != b for old_line, new_line in zip(old.lines, new.lines)
+                     for a, b in zip(grid_render.line_cells(old_line),
+                                     grid_render.line_cells(new_line)))
+        cells = {(x, y) for x, y in written.cells() if y != status_y}
+        playhead = 2 * len(grid._cell_lines)  # the cells it left and those it is on
+        assert 0 < len(cells) <= differ + playhead < 200, (len(cells), differ)
+
+
+async def test_playing_with_graphics_none_repaints_only_the_playhead(rock):
+    """While playing, each frame writes the playhead's old and new cells of the lines of
+    cells (a new block: the cells that differ from the last), nothing else: no clock, no
+    header, no footer."""
+    from core.transport import Transport
+
+    tr = Transport.for_song(*rock)
+    tr.prepare()
+    app = make_app(*rock, graphics="none", transport=tr)
+    written = Written(app)
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+            grid = app.grid
+            await pilot.press("f5")
+            await wait_until(pilot, lambda: grid.play_at is not None and grid.play_at[1] >= 2)
+            await pilot.pause()  # what the start of playing repaints is sent
+            block = grid.play_at[0]
+            steps = {grid.play_at[1]}  # where the playhead is drawn, and where it goes
+            real = grid.set_play_at
+
+            def set_play_at(at):
+                if at is not None and at[0] == block:
+                    steps.add(at[1])
+                else:
+                    written.paused = True  # a new block (or the end): not this test's
+                real(at)
+
+            grid.set_play_at = set_play_at
+            gx, gy = _grid_origin(app)
+            x0 = grid._cell_lines[0][1]
+            cell_rows = {gy + row for row, _ in grid._cell_lines}
+            written.clear()
+            await wait_until(pilot, lambda: len(steps) >= 7 or grid.play_at is None
+                             or grid.play_at[0] != block)
+            await pilot.pause()
+            cells = written.cells()
+            assert len(steps) >= 2, "the playhead moved on"
+            playhead_x = {gx + x0 + grid._grid.step_columns[s] for s in steps}
+            assert cells, "the playhead was repainted"
+            assert {y for _, y in cells} <= cell_rows, sorted(cells)
+            assert {x for x, _ in cells} <= playhead_x, (sorted(cells), written.updates[:3])
+            # Two cells a line of cells a step, a few escape codes each: well under a line.
+            per_step = written.bytes / (len(steps) - 1)
+            assert per_step < len(cell_rows) * 2 * 60, per_step
+            await pilot.press("f5")
+    finally:
+        tr.close()
