@@ -34,6 +34,7 @@ class Sound:
     art: str = ""  # head rim xstick bow edge bell pedal
     hihat: str | None = None  # open / closed / half, for hi-hat sticks
     name: str = ""  # how a report names it
+    exact: bool = False  # ``art`` is where the stick met it (our own files say so)
 
 
 def _gm() -> dict[int, Sound]:
@@ -174,6 +175,10 @@ class KitMap:
         bow = names.get("bow") or next((h for h in sticks if h.kind == "tip"), sticks[0])
         edge = names.get("edge") or names.get("open")
         state = snd.hihat or "closed"
+        if snd.exact:  # the place as written: a tag only where it is not the place's own
+            hp, own = (edge, "open") if snd.art == "edge" and edge is not None else (
+                bow, "closed")
+            return Target(f"{part.id}/{hp.name}", None if state == own else state, note)
         if snd.art == "edge" and edge is not None:
             tag = {"open": None}.get(state, state)
             return Target(f"{part.id}/{edge.name}", tag, note)
@@ -184,6 +189,15 @@ class KitMap:
         return Target(f"{part.id}/{bow.name}", state, note)
 
     # --- export --------------------------------------------------------------------------
+    def hihat_place(self, hid: str) -> str | None:
+        """"bow" or "edge" for a hi-hat stick hitpoint (the place ``pitch`` cannot say)."""
+        part_id, _, name = hid.partition("/")
+        part = next((p for p in self.parts.get("hihat", []) if p.id == part_id), None)
+        hp = part.hitpoint(name) if part is not None else None
+        if hp is None or hp.kind not in STICK_KINDS:
+            return None
+        return "edge" if name in ("edge", "open") else "bow"
+
     def pitch(self, hid: str, hihat: str | None = None) -> int | None:
         """The GM note of a hitpoint (with a hi-hat state), or None for an unknown role."""
         part_id, _, name = hid.partition("/")

@@ -20,7 +20,13 @@ before another is a flam; two such within 90 ms are a drag. Our export writes th
 
 Hi-hat: the pedal controller (CC 4) says how far the hats are closed; an open hi-hat note
 played with them at least ``HALF_CC`` closed is half-open. Export sends CC 4 = 0 before an
-open note, ``HALF_OUT_CC`` before a half-open one, 127 before a closed one.
+open note, ``HALF_OUT_CC`` before a half-open one, 127 before a closed one. GM's note is
+the sound (42 closed, 46 open), not where the stick met the hats: export also sends the
+place on CC 16 (``midifile.HIHAT_PLACE_CC``) and marks the file, and import reads it back
+from marked files, so a closed edge stroke stays on the edge.
+
+Velocity: ours run 1..128, MIDI's 1..127; a 128 goes out as 127 with the High Resolution
+Velocity Prefix (CC 88) and comes back as 128 (``midifile.VELOCITY_LSB_CC``).
 """
 from __future__ import annotations
 
@@ -71,6 +77,9 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
         if snd.role == "hihat" and snd.hihat == "open" and h.cc4 is not None \
                 and h.cc4 >= HALF_CC:
             snd = Sound(snd.role, snd.which, snd.art, "half", snd.name + " half-open")
+        if perf.ours and snd.role == "hihat" and snd.art != "pedal" and h.place is not None:
+            snd = Sound(snd.role, snd.which, "edge" if h.place >= 64 else "bow", snd.hihat,
+                        snd.name, exact=True)
         target = kmap.target(snd)
         if target is None:
             report.issues.append(_issue(h, snd.name or f"note {h.pitch}",
@@ -251,20 +260,23 @@ def notes_of(song: Song, kit) -> tuple[list[OutNote], list[str]]:
             if pitch is None:
                 skipped.append(f"block {bi + 1} step {step}: {hid} has no General MIDI note")
                 continue
-            cc4 = None
+            cc4 = place = None
             if ref.part.role == "hihat":
                 if pitch == 46:
                     cc4 = HALF_OUT_CC if note.hihat == "half" else 0
                 else:
                     cc4 = 127
+                where = kmap.hihat_place(hid)
+                place = None if where is None else 127 if where == "edge" else 0
             beats = ((start + step) * 3 + note.offset) / TICKS_PER_QUARTER
-            out.append(OutNote(beats, pitch, note.velocity, cc4))
+            out.append(OutNote(beats, pitch, note.velocity, cc4, place))
             if note.grace:
                 from core.song.model import GRACE_VELOCITY
 
                 vel = max(1, round(note.velocity * GRACE_VELOCITY))
                 for lead in GRACE_LEADS[note.grace]:
-                    out.append(OutNote(max(0.0, beats - lead * beats_per_s), pitch, vel, cc4))
+                    out.append(OutNote(max(0.0, beats - lead * beats_per_s), pitch, vel, cc4,
+                                       place))
         start += block.length
     return out, skipped
 

@@ -13,6 +13,16 @@ from core.errors import DrumtutorError
 
 DRUM_CHANNEL = 9  # MIDI channel 10, counted from 0
 HIHAT_PEDAL_CC = 4  # foot controller: how far the hi-hat is closed (0 open .. 127 closed)
+# MIDI's High Resolution Velocity Prefix: the low 7 bits of the next note-on's velocity on
+# that channel. Our velocities run 1..128 and MIDI's 1..127: a 128 is written as 127 with
+# this prefix at 127 (127 + 127/128), so it reads back as 128 and plays as 127 elsewhere.
+VELOCITY_LSB_CC = 88
+# General Purpose Controller 1: where the stick meets the hi-hat (0 the bow, 127 the edge),
+# which GM cannot say (its notes are the sound: 42 closed, 46 open). Players ignore it; our
+# import reads it from files that carry MARKER, so a closed edge stroke comes back as one.
+HIHAT_PLACE_CC = 16
+PER_NOTE_CCS = (VELOCITY_LSB_CC, HIHAT_PLACE_CC)
+MARKER = "drumtutor: CC 16 is the hi-hat stick place (0 bow, 127 edge)"
 DEFAULT_TEMPO_US = 500000  # 120 BPM, MIDI's default
 
 
@@ -28,6 +38,7 @@ class Hit:
     velocity: int
     channel: int
     cc4: int | None  # the hi-hat pedal controller's last value on that channel
+    place: int | None = None  # the hi-hat place controller's last value (HIHAT_PLACE_CC)
 
 
 @dataclass
@@ -37,6 +48,7 @@ class Performance:
     tempos: list[tuple[float, float]] = field(default_factory=list)  # (beats, BPM)
     meters: list[tuple[float, int, int]] = field(default_factory=list)  # (beats, num, den)
     title: str = ""
+    ours: bool = False  # written by drumtutor (its marker text event)
     other_channels: int = 0  # notes that are not percussion (not channel 10)
 
     def bpm_at(self, beats: float) -> float:
@@ -68,11 +80,17 @@ def read(path: str | Path) -> Performance:
         tick = 0
         for msg in track:
             tick += msg.time
-            order = 0 if msg.is_meta else 1 if msg.type == "control_change" else 2
+            # A velocity prefix and a stick place stay just before their note (the same
+            # order as the notes); the other controllers come before every note of a tick.
+            order = 0 if msg.is_meta else 2 if (
+                msg.type == "control_change" and msg.control in PER_NOTE_CCS) else (
+                1 if msg.type == "control_change" else 2)
             events.append((tick, order, ti, msg))
     events.sort(key=lambda e: (e[0], e[1], e[2]))
     tempo_us, last_tick, seconds = DEFAULT_TEMPO_US, 0, 0.0
     cc4: dict[int, int] = {}
+    lsb: dict[int, int] = {}  # a velocity prefix waiting for its note, by channel
+    place: dict[int, int] = {}
     perf.tempos.append((0.0, 60e6 / DEFAULT_TEMPO_US))
     for tick, _, _, msg in events:
         seconds += (tick - last_tick) / tpb * tempo_us / 1e6
@@ -91,14 +109,22 @@ def read(path: str | Path) -> Performance:
             perf.meters.append((beats, msg.numerator, msg.denominator))
         elif msg.type == "track_name" and not perf.title and msg.name.strip():
             perf.title = msg.name.strip()
+        elif msg.type == "text" and msg.text == MARKER:
+            perf.ours = True
         elif msg.type == "control_change" and msg.control == HIHAT_PEDAL_CC:
             cc4[msg.channel] = msg.value
+        elif msg.type == "control_change" and msg.control == HIHAT_PLACE_CC:
+            place[msg.channel] = msg.value
+        elif msg.type == "control_change" and msg.control == VELOCITY_LSB_CC:
+            lsb[msg.channel] = msg.value
         elif msg.type == "note_on" and msg.velocity > 0:
+            low = lsb.pop(msg.channel, 0)
             if msg.channel != DRUM_CHANNEL:
                 perf.other_channels += 1
                 continue
-            perf.hits.append(Hit(beats, seconds, msg.note, msg.velocity, msg.channel,
-                                 cc4.get(msg.channel)))
+            velocity = min(128, msg.velocity + (1 if low >= 64 else 0))
+            perf.hits.append(Hit(beats, seconds, msg.note, velocity, msg.channel,
+                                 cc4.get(msg.channel), place.get(msg.channel)))
     if not perf.meters:
         perf.meters.append((0.0, 4, 4))
     return perf
@@ -108,8 +134,9 @@ def read(path: str | Path) -> Performance:
 class OutNote:
     beats: float  # quarter notes from the start
     pitch: int
-    velocity: int
+    velocity: int  # 1..128 (128: 127 with a velocity prefix)
     cc4: int | None = None  # hi-hat pedal position to send just before (None: none)
+    place: int | None = None  # hi-hat stick place to send just before (None: none)
 
 
 def write(path: str | Path, notes: list[OutNote], bpm: float, meter: tuple[int, int],
@@ -126,21 +153,30 @@ def write(path: str | Path, notes: list[OutNote], bpm: float, meter: tuple[int, 
     msgs: list[tuple[int, int, object]] = []  # (tick, order, message)
     num, den = meter
     msgs.append((0, 0, mido.MetaMessage("track_name", name=title)))
+    msgs.append((0, 0, mido.MetaMessage("text", text=MARKER)))
     msgs.append((0, 0, mido.MetaMessage("set_tempo", tempo=round(60e6 / bpm))))
     msgs.append((0, 0, mido.MetaMessage("time_signature", numerator=num, denominator=den,
                                         clocks_per_click=24, notated_32nd_notes_per_beat=8)))
     next_same: dict[int, list[int]] = {}
     for t, n in timed:
         next_same.setdefault(n.pitch, []).append(t)
-    last_cc4 = None
+    last_cc4 = last_place = None
     for t, n in timed:
         if n.cc4 is not None and n.cc4 != last_cc4:
             msgs.append((t, 1, mido.Message("control_change", channel=DRUM_CHANNEL,
                                             control=HIHAT_PEDAL_CC, value=n.cc4)))
             last_cc4 = n.cc4
+        if n.place is not None and n.place != last_place:
+            msgs.append((t, 3, mido.Message("control_change", channel=DRUM_CHANNEL,
+                                            control=HIHAT_PLACE_CC, value=n.place)))
+            last_place = n.place
         later = [u for u in next_same[n.pitch] if u > t]
         length = max(1, min(note_len, (later[0] - t - 1) if later else note_len))
-        vel = max(1, min(127, int(n.velocity)))
+        vel = max(1, min(128, int(n.velocity)))
+        if vel > 127:  # the prefix just before its note (the sort keeps insertion order)
+            msgs.append((t, 3, mido.Message("control_change", channel=DRUM_CHANNEL,
+                                            control=VELOCITY_LSB_CC, value=127)))
+            vel = 127
         msgs.append((t, 3, mido.Message("note_on", channel=DRUM_CHANNEL, note=n.pitch,
                                         velocity=vel)))
         msgs.append((t + length, 2, mido.Message("note_off", channel=DRUM_CHANNEL,

@@ -58,8 +58,8 @@ def test_gmd_file_imports_with_every_note_placed_or_reported(path, default_kit, 
 
 
 def demo_song() -> Song:
-    """Everything a MIDI file must carry: velocities, triplet thirds, a flam, a drag,
-    open / half-open / closed hi-hats (in their canonical hitpoints), the pedal, both crash
+    """Everything a MIDI file must carry: velocities (127 and 128), triplet thirds, a flam,
+    a drag, open / half-open / closed hi-hats on the bow and on the edge, the pedal, both crash
     and ride hitpoints, every tom, a meter and a tempo that is not a round number of us."""
     n = {("kick/pedal", 0): Note(112), ("hihat/bow", 0): Note(70),
          ("snare/head", 8): Note(118, grace="flam"), ("hihat/edge", 6): Note(90),
@@ -69,7 +69,9 @@ def demo_song() -> Song:
          ("floortom1/head", 13): Note(55, offset=1), ("ride/bell", 20): Note(101),
          ("ride/bow", 22): Note(33), ("crash1/edge", 0): Note(127), ("snare/rim", 30): Note(5)}
     second = {("kick/pedal", 4): Note(90), ("snare/head", 10): Note(80, offset=1),
-              ("hihat/bow", 16): Note(127)}
+              ("hihat/bow", 16): Note(127), ("hihat/edge", 4): Note(128, hihat="closed"),
+              ("hihat/bow", 8): Note(50, hihat="open"), ("hihat/bow", 24): Note(70, hihat="half"),
+              ("crash1/edge", 12): Note(128), ("kick/pedal", 12): Note(128)}
     return Song(title="Round trip", tempo=97.0, meter=Meter(4, 4),
                 blocks=[Block(32, notes=dict(n)), Block(32, notes=dict(second)),
                         Block(32, notes=dict(n))])
@@ -237,9 +239,33 @@ def test_cli_import_and_export_round(tmp_path):
     assert r.returncode == 0, r.stderr
     back, report = midi.read(mid, kit)
     assert report.reported == 0
-    # GM has one closed hi-hat note: an edge stroke tagged closed comes back on the bow.
-    def canon(s):
-        return {(a, "hihat/bow" if (h, t) == ("hihat/edge", "closed") else h, v, o, hd, g,
-                 None if (h, t) == ("hihat/edge", "closed") else t)
-                for a, h, v, o, hd, g, t in flat(s)}
-    assert canon(back) == canon(song)
+    assert flat(back) == flat(song)  # closed edge strokes too (the place controller)
+
+
+def test_velocity_128_goes_out_as_127_with_the_prefix_and_comes_back(default_kit, tmp_path):
+    song = Song(title="loud", tempo=100.0, meter=Meter(4, 4), blocks=[Block(32, notes={
+        ("snare/head", 0): Note(128), ("snare/head", 8): Note(127), ("kick/pedal", 8): Note(128),
+        ("snare/head", 16): Note(1)})])
+    out = tmp_path / "v.mid"
+    midi.write(song, default_kit, out)
+    msgs = [m for m in mido.MidiFile(str(out)).tracks[0] if not m.is_meta]
+    ons = [m.velocity for m in msgs if m.type == "note_on"]
+    assert max(ons) == 127 and sorted(ons) == [1, 127, 127, 127]  # what other players hear
+    prefixes = [i for i, m in enumerate(msgs) if m.type == "control_change" and m.control == 88]
+    assert len(prefixes) == 2 and all(msgs[i + 1].type == "note_on" for i in prefixes)
+    back, report = midi.read(out, default_kit)
+    assert flat(back) == flat(song) and report.reported == 0
+
+
+def test_place_controller_is_read_only_from_our_own_files(default_kit, tmp_path):
+    """A file of another program: CC 16 means nothing there; 42 stays a closed bow."""
+    out = tmp_path / "other.mid"
+    mf = mido.MidiFile(ticks_per_beat=480)
+    tr = mido.MidiTrack()
+    tr.append(mido.Message("control_change", channel=9, control=16, value=127))
+    tr.append(mido.Message("note_on", channel=9, note=42, velocity=90, time=0))
+    tr.append(mido.Message("note_on", channel=9, note=42, velocity=0, time=60))
+    mf.tracks.append(tr)
+    mf.save(str(out))
+    song, _ = midi.read(out, default_kit)
+    assert {(h, t) for _, h, _, _, _, _, t in flat(song)} == {("hihat/bow", None)}
