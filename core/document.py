@@ -146,7 +146,7 @@ class AddPart(Command):
     label = "add part"
 
     def run(self, doc):
-        part = ops.add_part(doc.kit, self.parent, self.type, self.id, self.size)
+        part = ops.add_part(doc.kit, self.parent, self.type, self.id, self.size, place=True)
         self.id = part.id  # so a redo-by-rerun gives the same id
         return f"added {part.id} ({part.spec.label})"
 

@@ -42,6 +42,7 @@ class ChildRule:
     type: str
     max: int
     mounts: tuple[tuple[float, float, float], ...]
+    capped: bool = True  # counts toward the parent's max_children
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,7 @@ class PartType:
 class Catalog:
     types: dict[str, PartType]
     root: PartType
+    seat: dict = None  # the seated drummer for placement (see catalog.toml's [seat])
 
     def get(self, name: str) -> PartType:
         return self.types[name]
@@ -150,7 +152,8 @@ def _part_type(name: str, t: dict) -> PartType:
     default_size = tuple(t.get("default_size", sizes[0] if sizes else (0.0, 0.0)))
     children = {
         cname: ChildRule(
-            cname, int(c["max"]), tuple(_triple(m) for m in c.get("mounts", [[0, 0, 0]]))
+            cname, int(c["max"]), tuple(_triple(m) for m in c.get("mounts", [[0, 0, 0]])),
+            bool(c.get("capped", True)),
         )
         for cname, c in t.get("children", {}).items()
     }
@@ -182,7 +185,9 @@ def parse_catalog(data: dict) -> Catalog:
         for child in t.children:
             if child not in types:
                 raise ValueError(f"{t.name}: child type {child!r} is not in the catalog")
-    return Catalog(types=types, root=root)
+    seat = {k: (tuple(float(x) for x in v) if isinstance(v, list) else float(v))
+            for k, v in data.get("seat", {}).items()}
+    return Catalog(types=types, root=root, seat=seat)
 
 
 @lru_cache(maxsize=1)

@@ -69,7 +69,8 @@ def check_child_allowed(kit: Kit, parent: Part, type_name: str) -> None:
     same = sum(1 for c in parent.children if c.type == type_name)
     if same >= rule.max:
         raise KitEditError(f"{where} already holds {rule.max} × {label} (its maximum)")
-    if pspec.max_children is not None and len(parent.children) >= pspec.max_children:
+    capped = [c for c in parent.children if getattr(pspec.children.get(c.type), "capped", True)]
+    if rule.capped and pspec.max_children is not None and len(capped) >= pspec.max_children:
         raise KitEditError(
             f"{where} holds at most {pspec.max_children} part(s) and is full"
         )
@@ -117,9 +118,13 @@ def add_part(
     type_name: str,
     part_id: str | None = None,
     size: tuple[float, float] | None = None,
+    place: bool = False,
 ) -> Part:
     """Adds a part of ``type_name`` under ``parent_id``, snapped to its mount point, with
-    the type's default priority, rotation and hitpoints."""
+    the type's default priority, rotation and hitpoints. ``place``: when the mount point
+    is taken (it overlaps another part, the drummer, or its hitpoints are out of reach),
+    move it -- and an empty carrier holding only it -- to the nearest place beside its
+    siblings within their move limits (``core.kit.placement``); refuse when none fits."""
     try:
         parent = kit.part(parent_id)
     except KeyError:
@@ -148,6 +153,14 @@ def add_part(
         hitpoints=default_hitpoints(spec, size),
     )
     parent.children.append(part)
+    if place:
+        from core.kit import placement
+
+        try:
+            placement.place_part(kit, part.id)
+        except placement.NoRoom as exc:
+            parent.children.remove(part)
+            raise KitEditError(str(exc)) from None
     return part
 
 
