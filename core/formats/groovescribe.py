@@ -18,6 +18,12 @@ per voice, ``|``-separated measures of one letter per note (``-`` a rest):
 
 Velocities: accent 120, normal 90, ghost 40 (written back as X/O for >= 110 and g for
 <= 50). A triplet division in a meter without triplet thirds cannot be placed: reported.
+
+Export picks one division for the whole groove (GrooveScribe has one): the coarsest that
+holds every note; a song with both 1/32 notes and triplet thirds has none (that needs 96 a
+whole note), so the one that moves the fewest notes by a single tick (1/96 of a whole
+note: 24 ms at 105 BPM, the size of a triplet third's offset) onto its grid, reported in
+one line; only what would share a cell with another note of its line is left out.
 """
 from __future__ import annotations
 
@@ -33,6 +39,7 @@ GROOVESCRIBE_URL = "https://www.mikeslessons.com/gscribe"
 DIVISIONS = (4, 8, 12, 16, 24, 32, 48)
 ACCENT, NORMAL, GHOST = 120, 90, 40
 MAX_MEASURES = 256  # a groove is a few bars; this bounds a hostile URL
+SNAP_TICKS = 1  # export: a note this many of our ticks off the division moves onto it
 
 
 class GrooveError(DrumtutorError):
@@ -268,26 +275,46 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
         for (hid, step), n in b.notes.items():
             notes.append((bi * bar_ticks + step * 3 + n.offset, hid, n, bi))
         start += b.length
-    # The division that holds every note, the coarsest such; when none does (1/32 steps
-    # and triplets in one song), the one that holds the most, the rest listed.
+    # The division that holds every note, the coarsest such. When none does (1/32 steps
+    # and triplet thirds in one song need 96 a whole note; GrooveScribe's finest are 32
+    # and 48), the one that moves the fewest notes by one tick (a 1/96 note: a triplet
+    # third onto its 1/32 step, or a 1/32 onto the 1/48 grid) and drops none it can move.
     places = [t % bar_ticks for t, *_ in notes]
     fits = [d for d in DIVISIONS if notes_per_measure(d, meter) == int(notes_per_measure(d, meter))]
-    div = min(fits, key=lambda d: (sum(1 for t in places if t % div_ticks(d, meter)), d))
+
+    def misses(d: int) -> tuple[int, int, int]:
+        u = int(div_ticks(d, meter))
+        off = [min(t % u, u - t % u) for t in places if t % u]
+        return sum(1 for x in off if x > SNAP_TICKS), len(off), d
+
+    div = min(fits, key=misses)
     unit = int(div_ticks(div, meter))
+    moved: list[int] = []  # ticks each moved note went
     per = int(notes_per_measure(div, meter))
     measures = max(1, len(song.blocks))
     total = per * measures
     lines = {v: ["-"] * total for v in ("H", "S", "K", "T1", "T2", "T3", "T4", "Stickings")}
     planned = _planned_hands(song, kit) if stickings == "planned" else {}
     for t, hid, n, bi in sorted(notes, key=lambda x: (x[0], x[1])):
-        if t % unit:
+        ref = refs.get(hid)
+        if ref is None:
+            continue
+        r = t % unit
+        if r and min(r, unit - r) > SNAP_TICKS:
             problems.append(f"block {bi + 1}: {hid} at tick {t % bar_ticks} is off the "
                             f"{div}-division grid: left out")
             continue
         i = t // unit
-        ref = refs.get(hid)
-        if ref is None:
-            continue
+        if r:  # one tick off: the nearer cell (a tie: the earlier, unless it is taken)
+            i = i + 1 if unit - r < r else i
+            voice = _voice_of(ref, kmap)
+            if unit - r == r and voice and lines[voice][i] != "-" and i + 1 < total:
+                i += 1
+            if i >= total:  # past the song's last cell
+                problems.append(f"block {bi + 1}: {hid} at tick {t % bar_ticks} is off the "
+                                f"{div}-division grid at the song's end: left out")
+                continue
+            moved.append(t)
         role, name = ref.part.role, ref.hitpoint.name
         voice, letter = None, None
         if role == "kick":
@@ -324,6 +351,12 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
             prev = lines["Stickings"][i]
             lines["Stickings"][i] = hand if prev in ("-", hand) else "B"
 
+    if moved:
+        ms = 60000.0 / song.tempo / TICKS_PER_QUARTER * SNAP_TICKS
+        problems.append(f"{len(moved)} notes moved by one tick (1/96 of a whole note, "
+                        f"{ms:.1f} ms) onto the Div={div} grid: GrooveScribe has no division "
+                        "for 1/32 notes and triplets together")
+
     def joined(cells: list[str]) -> str:
         return "|" + "|".join("".join(cells[k:k + per]) for k in range(0, total, per)) + "|"
 
@@ -341,6 +374,20 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
     if any(c != "-" for c in lines["Stickings"]):
         q.append(f"Stickings={joined(lines['Stickings'])}")
     return base + "?" + "&".join(q), problems
+
+
+def _voice_of(ref, kmap) -> str | None:
+    """The GrooveScribe line a hitpoint's notes go on (as ``write`` chooses it)."""
+    from core.kit.catalog import FOOT_KINDS
+
+    role = ref.part.role
+    if role == "kick" or (role == "hihat" and ref.hitpoint.kind in FOOT_KINDS):
+        return "K"
+    if role == "snare":
+        return "S"
+    if role in ("rack-tom", "floor-tom"):
+        return ("T1", "T1", "T2", "T3", "T4", "T4")[kmap.tom_slot[ref.part.id]]
+    return "H"
 
 
 def _planned_hands(song: Song, kit) -> dict[tuple[int, str], str]:

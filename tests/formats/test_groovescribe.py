@@ -152,6 +152,29 @@ def test_no_division_holds_all_the_best_one_and_the_rest_listed(default_kit):
         ("hihat/bow", 8): Note(90), ("hihat/bow", 11): Note(90, offset=-1),
         ("hihat/bow", 13): Note(90, offset=1)})])  # triplets on beat 2
     url, problems = groovescribe.write(song, default_kit)
-    assert "Div=12" in url and len(problems) == 1 and "snare/head at tick 9" in problems[0]
+    # Div 32 would move the two triplet thirds, Div 12 only the snare's 1/32 (to tick 8).
+    assert "Div=12" in url and len(problems) == 1
+    assert problems[0].startswith("1 notes moved by one tick") and "Div=12" in problems[0]
     back, _ = groovescribe.read(url, default_kit)
-    assert len(flat(back)) == len(flat(song)) - 1
+    assert len(flat(back)) == len(flat(song))
+    assert (3, "snare/head", -1) in {(s, h, o) for s, h, _, o, *_ in flat(back)}  # tick 8
+
+
+def test_a_groove_of_32nds_and_triplets_keeps_every_note(default_kit):
+    """GMD's rock groove imports with 1/32 notes and triplet thirds: exported, every note
+    stays (28 were left out when off-grid notes were dropped), each at most a tick away."""
+    import pytest
+
+    from core.formats import midi
+    from tests.formats.test_midi import GMD
+
+    path = next((p for p in GMD if "rock_105" in p.name), None)
+    if path is None:
+        pytest.skip("../shared/testdata/gmd is absent")
+    song, _ = midi.read(path, default_kit)
+    url, problems = groovescribe.write(song, default_kit)
+    assert not [p for p in problems if "left out" in p], problems[:3]
+    moved = [p for p in problems if "moved by one tick" in p]
+    assert len(moved) == 1
+    back, _ = groovescribe.read(url, default_kit)
+    assert len(flat(back)) == len(flat(song))
