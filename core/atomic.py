@@ -1,5 +1,8 @@
 """Atomic file writes: temp file in the same folder, flush, fsync, rename.
 
+The target's folder must exist: nothing here creates folders (a save into a folder that is
+not there is a one-line error naming it).
+
 The previous good file survives any failure before the rename (a kill, a full disk: the
 temp file is removed, or cleaned at the next save or start when the process died). Temp
 files are named ``.NAME.PID.RANDOM.tmp`` (folders ``.NAME.PID.RANDOM.tmpd``), so a later
@@ -117,11 +120,39 @@ def check_writable(path: str | Path, replace_readonly: bool = False) -> None:
 
 
 def _save_error(exc: OSError, path: Path) -> SaveError:
+    # A missing folder is never created here: the user names where files go, and a typo in
+    # a folder name must not leave new folders behind (callers that own a folder, such as
+    # the recovery state folder, create it themselves).
+    if exc.errno == errno.ENOENT and not path.parent.is_dir():
+        return missing_folder(path)
     if exc.errno == errno.ENOSPC:
         return SaveError("disk full: nothing was changed", str(path))
     if exc.errno == errno.EDQUOT:
         return SaveError("disk quota exceeded: nothing was changed", str(path))
     return SaveError(f"cannot save: {exc.strerror or exc}", str(path))
+
+
+def missing_folder(path: Path) -> SaveError:
+    return SaveError(f"the folder {path.parent} does not exist: nothing was written", str(path))
+
+
+def check_folder(path: str | Path) -> None:
+    """Raises the one-line error when ``path``'s folder is missing: commands that work for
+    a long time before they write (a video, a performance) say it before, not after."""
+    if not Path(path).parent.is_dir():
+        raise missing_folder(Path(path))
+
+
+def write_error(exc: OSError, path: str | Path) -> DrumtutorError:
+    """The one-line error for a failed write of ``path``: an error of ours as it is (it
+    already names the file and says why), else the system's reason, with a missing folder
+    named as such."""
+    if isinstance(exc, DrumtutorError):
+        return exc
+    err = _save_error(exc, Path(path))
+    if err.message.startswith("cannot save: "):
+        err = SaveError("cannot write: " + err.message[len("cannot save: "):], str(path))
+    return err
 
 
 class AtomicFile:
@@ -138,7 +169,6 @@ class AtomicFile:
         path = self.path
         check_writable(path, self.replace_readonly)
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
             clean_stale_temps(path.parent, path.name)
             tmp = path.parent / temp_name(path.name)
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
@@ -204,7 +234,6 @@ def staging_dir(final: Path) -> Iterator[Path]:
     leaving unless the caller renamed it away."""
     final = Path(final)
     try:
-        final.parent.mkdir(parents=True, exist_ok=True)
         clean_stale_temps(final.parent, final.name)
         stage = final.parent / temp_name(final.name, folder=True)
         os.mkdir(stage, 0o700)
@@ -257,7 +286,6 @@ def atomic_writer(path: str | Path, replace_readonly: bool = False) -> Iterator[
     path = Path(path)
     check_writable(path, replace_readonly)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         clean_stale_temps(path.parent, path.name)
         tmp = path.parent / temp_name(path.name)
         fd = os.open(tmp, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)

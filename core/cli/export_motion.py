@@ -9,6 +9,7 @@ import json
 import math
 from pathlib import Path
 
+from core.atomic import check_folder, write_error
 from core.errors import DrumtutorError
 
 
@@ -43,8 +44,7 @@ def run(args: argparse.Namespace) -> int:
         raise DrumtutorError(f"--seconds {args.seconds:g}: must be positive")
     if args.tempo is not None and not (math.isfinite(args.tempo) and 1 <= args.tempo <= 200):
         raise DrumtutorError(f"--tempo {args.tempo:g}: must be 1..200 BPM")
-    if not out.parent.is_dir():
-        raise DrumtutorError("no such folder", str(out.parent))
+    check_folder(out)
 
     from core.atomic import write_text_atomic
     from core.kit.files import load_kit
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         write_text_atomic(out, text)
     except OSError as exc:
-        raise DrumtutorError(f"cannot write: {exc.strerror or exc}", str(out)) from None
+        raise write_error(exc, out) from None
     print(f"{out}: {len(frames.times)} frames at {args.fps:g} fps, {seconds:.2f} s, "
           f"{len(perf.rig.skel)} joints ({perf.rig.figure.name if perf.rig.figure else 'default drummer'})")
     return 0

@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TypeVar
 
-from core.errors import DrumtutorError
+from core.atomic import write_error
 
 T = TypeVar("T")
 
@@ -31,7 +31,7 @@ def write(output: Path, writer: Callable[[], T]) -> T:
     try:
         return writer()
     except OSError as exc:
-        raise DrumtutorError(f"cannot write: {exc.strerror}", output) from None
+        raise write_error(exc, output) from None
 
 
 def warn(song: Path, messages: Iterable[str]) -> None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from core.atomic import write_error
 from core.errors import DrumtutorError
 
 MIDI_SUFFIXES = (".mid", ".midi", ".smf")
@@ -155,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
             for line in save_kit_import(imp, args.output):
                 print(line)
         except OSError as exc:
-            raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
+            raise write_error(exc, args.output) from None
         finally:
             imp.close()
         return 0
@@ -171,7 +172,7 @@ def _save(song, kit, report, lines, args) -> int:
     try:
         warnings = save_song(song, args.output, kit)
     except OSError as exc:
-        raise DrumtutorError(f"cannot write: {exc.strerror}", args.output) from None
+        raise write_error(exc, args.output) from None
     for line in [*lines, *(f"warning: {w}" for w in warnings), *report.lines(args.verbose)]:
         print(line)
     print(f"{args.output}: {len(song.blocks)} blocks, {song.meter}, {song.tempo:g} BPM, "

@@ -6,7 +6,8 @@ import sys
 import time
 from pathlib import Path
 
-from core.errors import AudioError, SongError
+from core.atomic import write_error
+from core.errors import SongError
 
 LONG_RENDER_S = 20.0  # songs longer than this get a progress bar on a terminal
 
@@ -82,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         rendered = render_to_wav(args.output, bank, score, tempo, block, loops, args.metronome,
                                  args.count_in, progress)
     except OSError as exc:
-        raise AudioError(f"cannot write: {exc.strerror}", args.output) from None
+        raise write_error(exc, args.output) from None
     nbytes = rendered.nbytes
     took = time.perf_counter() - t0
     print(f"{args.output}: {rendered.seconds:.2f} s of audio at {args.rate} Hz, "

@@ -5,6 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from core.atomic import check_folder
 from core.errors import DrumtutorError
 
 
@@ -40,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() == ".gif" and args.fps > 50:
         raise DrumtutorError(f"--fps {args.fps}: a GIF plays at most 50 fps (its delays are "
                              "whole centiseconds and viewers slow shorter ones)")
+    check_folder(out)  # said before minutes of rendering, not after
     width, height = parse_size(args.size)
     if out.suffix.lower() == ".mp4" and (width % 2 or height % 2):
         raise DrumtutorError(f"--size {args.size}: H.264 needs even width and height")

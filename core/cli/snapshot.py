@@ -6,6 +6,7 @@ import math
 import sys
 from pathlib import Path
 
+from core.atomic import write_error
 from core.errors import DrumtutorError
 
 
@@ -80,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         Image.fromarray(frame).save(out)
     except OSError as exc:
-        raise DrumtutorError(f"cannot write: {exc.strerror or exc}", str(out)) from None
+        raise write_error(exc, out) from None
     return 0
 
 

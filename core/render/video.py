@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from core import limits
+from core.atomic import write_error
 from core.errors import DrumtutorError
 from core.motion.pose import PoseSource
 from core.render.camera import Camera
@@ -124,7 +125,7 @@ def encode_gif(out: Path, frame_iter: Iterator[np.ndarray], fps: float, count: i
     except BaseException as exc:
         tmp.unlink(missing_ok=True)  # a full disk leaves no partial file behind
         if isinstance(exc, OSError):
-            raise DrumtutorError(f"cannot write: {exc.strerror or exc}", str(out)) from None
+            raise write_error(exc, out) from None
         raise
 
 

@@ -20,6 +20,7 @@ def kit_copy(tmp_path, default_kit):
     from core.kit.files import save_kit
 
     kits = tmp_path / "project" / "kits"
+    kits.mkdir(parents=True)  # saves never create folders
     path = kits / "k.toml"
     save_kit(copy.deepcopy(default_kit), path)
     return path

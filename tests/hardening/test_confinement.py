@@ -88,6 +88,7 @@ def test_accepted_outside_sound_is_copied_no_more_permissive_than_its_source(kit
     assert str(shadow) in kl.kit.accepted_outside
     assert any("(accepted)" in str(w) for w in kl.warnings)
     out = tmp_path / "saved" / "s.toml"
+    out.parent.mkdir()
     save_kit(kl.kit, out)
     copied = out.with_name("s-sounds") / "shadow"
     assert copied.read_bytes() == shadow.read_bytes()
@@ -101,11 +102,16 @@ def test_copies_keep_at_most_the_sources_permissions(kit_copy, tmp_path):
     os.chmod(sounds / "kick-1.wav", 0o600)
     os.chmod(sounds / "kick-2.wav", 0o640)
     out = tmp_path / "other" / "o.toml"
+    out.parent.mkdir()
     save_kit(load_kit(kit_copy), out)
     dst = out.with_name("o-sounds")
     assert stat.S_IMODE((dst / "kick-1.wav").stat().st_mode) == 0o600
     assert stat.S_IMODE((dst / "kick-2.wav").stat().st_mode) & ~0o640 == 0
     # through the command line too (mirror)
+    rc, _o, e = cli("mirror", kit_copy, "-o", tmp_path / "m" / "m.toml")
+    assert rc == 1 and e.count("\n") == 1 and "m does not exist" in e, e
+    assert not (tmp_path / "m").exists()  # a missing folder is never created
+    (tmp_path / "m").mkdir()
     rc, _o, e = cli("mirror", kit_copy, "-o", tmp_path / "m" / "m.toml")
     assert rc == 0, e
     assert stat.S_IMODE((tmp_path / "m" / "m-sounds" / "kick-1.wav").stat().st_mode) == 0o600

@@ -91,7 +91,7 @@ def test_disk_full_during_render_audio_and_gif(tmp_path):
         assert list(disk.iterdir()) == []
         rng = np.random.default_rng(1)
         frames = (rng.integers(0, 255, (64, 64, 3), dtype=np.uint8) for _ in range(200))
-        with pytest.raises(DrumtutorError, match="cannot write"):
+        with pytest.raises(DrumtutorError, match="disk full: nothing was changed"):
             encode_gif(disk / "x.gif", frames, 10, 200)
         assert list(disk.iterdir()) == []
 
@@ -143,6 +143,7 @@ def kill_trials(tmp_path: Path, trials: int, seed: int = 0) -> dict:
     and the next save must leave no temp file. Returns the counts."""
     rng = random.Random(seed)
     out = tmp_path / "killed" / "k.toml"
+    out.parent.mkdir()
     save_kit(load_kit(DEFAULT_KIT), out)
     corrupt = leftovers_after_next_save = killed_with_temp = 0
     env = {**os.environ, "PYTHONPATH": str(ROOT)}

@@ -53,6 +53,7 @@ def test_song_round_trip_and_portable(tmp_path, rock_song):
                         f'kit = "{os.path.relpath(KIT, tmp_path)}"', 'meter = "4/4"',
                         "tempo = 100"]
     port = tmp_path / "away" / "rock.toml"
+    port.parent.mkdir()
     save_song(song, port, kit, portable=True)
     assert (port.parent / "rock-kit.toml").is_file()
     assert (port.parent / "rock-kit-sounds").is_dir()
@@ -307,3 +308,14 @@ def test_missing_kit_asks_where_it_is(tmp_path):
     # Without a terminal there is nobody to ask: the one-line error, exit 1.
     r = drumtutor(p)
     assert r.returncode == 1 and "kit not found: looked for" in r.stderr
+
+
+def test_a_save_never_creates_a_missing_folder(tmp_path, rock_song):
+    """A typo in a folder name is an error that names the folder, and leaves nothing."""
+    from core.atomic import SaveError
+
+    song, kit = rock_song
+    target = tmp_path / "no-such-folder" / "deeper" / "rock.toml"
+    with pytest.raises(SaveError, match="no-such-folder/deeper does not exist"):
+        save_song(song, target, kit)
+    assert list(tmp_path.iterdir()) == []
