@@ -252,16 +252,8 @@ class Files:
                 # refers to a kit file that lacks the edits (the shipped kit stays as is).
                 warnings += save_kit(kit, kit_path, replace_readonly=replace_readonly)
             warnings += save_song(song, path, kit, replace_readonly=replace_readonly)
-        except ReadOnlyTarget as exc:  # asked, not silently replaced (issue 13)
-            self._ask(f"{shown(exc.path)} is read-only: replace it anyway?",
-                      lambda: self._write_song(path, kit_path, then, True), "replace it")
-            return
-        except DrumtutorError as exc:
-            self.app.status(str(exc), error=True)
-            return
-        except OSError as exc:
-            self.app.status(f"{exc.filename or path}: cannot write: {exc.strerror or exc}",
-                            error=True)
+        except (OSError, DrumtutorError) as exc:
+            self._save_failed(exc, path, lambda: self._write_song(path, kit_path, then, True))
             return
         doc = self.doc
         with doc.lock:
@@ -334,20 +326,24 @@ class Files:
         own = {Path(self.doc.kit.path).resolve()} if self.doc.kit.path else set()
         self._checked_target(path, [], lambda: self._write_kit(path), own)
 
+    def _save_failed(self, exc: Exception, path: Path, replace: Callable[[], None]) -> None:
+        """Says why a save failed; a read-only target is asked about, never replaced
+        silently (issue 13): ``replace`` saves again over it when the user agrees."""
+        if isinstance(exc, ReadOnlyTarget):
+            self._ask(f"{shown(exc.path)} is read-only: replace it anyway?", replace,
+                      "replace it")
+        elif isinstance(exc, DrumtutorError):  # a SaveError says file and reason itself
+            self.app.status(str(exc), error=True)
+        else:
+            self.app.status(f"{exc.filename or path}: cannot write: {exc.strerror or exc}",
+                            error=True)
+
     def _write_kit(self, path: Path, replace_readonly: bool = False) -> None:
         kit = self.doc.snapshot()[0]
         try:
             warnings = save_kit(kit, path, replace_readonly=replace_readonly)
-        except ReadOnlyTarget as exc:  # asked, not silently replaced (issue 13)
-            self._ask(f"{shown(exc.path)} is read-only: replace it anyway?",
-                      lambda: self._write_kit(path, True), "replace it")
-            return
-        except DrumtutorError as exc:
-            self.app.status(str(exc), error=True)
-            return
-        except OSError as exc:
-            self.app.status(f"{exc.filename or path}: cannot write: {exc.strerror or exc}",
-                            error=True)
+        except (OSError, DrumtutorError) as exc:
+            self._save_failed(exc, path, lambda: self._write_kit(path, True))
             return
         with self.doc.lock:
             # Same parts, now with its own file and sounds: the song refers to it.

@@ -89,7 +89,7 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
             continue
         t = h.beats * TICKS_PER_QUARTER
         q = round(t) if exact else _snap(t, meters_at(meters, t).allows_offsets)
-        if q % 3 == 2 and _bar_line_after(q, meters):
+        if q % 3 == 2 and _bar_line_after(q, meters, path):
             q += 1  # a third before a bar line is the bar line (a block cannot start early)
         report.errors_ms.append(abs(q - t) * 60.0 / (perf.bpm_at(h.beats) * TICKS_PER_QUARTER)
                                 * 1000.0)
@@ -127,10 +127,13 @@ def meters_at(meters: list[tuple[int, Meter]], tick: float) -> Meter:
     return m
 
 
-def _bar_line_after(q: int, meters) -> bool:
+def _bar_line_after(q: int, meters, path) -> bool:
     from core.formats.builder import bar_starts
 
-    starts, _ = bar_starts(meters, q + 1)
+    try:
+        starts, _ = bar_starts(meters, q + 1)
+    except TooLong as exc:  # a note past the bar limit (found by fuzzing)
+        raise MidiError(f"too long to import: {exc}", path) from None
     return (q + 1) in starts
 
 

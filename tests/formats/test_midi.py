@@ -208,6 +208,17 @@ def test_tempo_and_meter_changes_are_reported(default_kit, tmp_path):
     assert report.reported == 0 and report.placed == 16
 
 
+def test_a_note_past_the_bar_limit_is_a_one_line_error(default_kit, tmp_path):
+    # Found by fuzzing: a triplet eighth far past the bar limit (its bar line is looked up)
+    # escaped as TooLong instead of the reader's own error.
+    out = tmp_path / "far.mid"
+    # (human timing: one note off the exact ticks, so the grid is snapped to)
+    out.write_bytes(write(out, [OutNote(0.013, 36, 100), OutNote(90000 + 1 / 3, 38, 100)], 120.0,
+                          (4, 4), "far"))
+    with pytest.raises(midi.MidiError, match="too long to import: more than 20000 bars"):
+        midi.read(out, default_kit)
+
+
 @pytest.mark.parametrize("content,message", [
     (b"not a midi file at all", "not a readable MIDI file"),
     (b"", "not a readable MIDI file"),
