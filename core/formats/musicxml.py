@@ -7,9 +7,12 @@ One part on a five-line percussion clef; each hitpoint is an instrument of the p
 (``score-instrument`` + its General MIDI note) drawn at the place drummers read it
 (``POSITIONS``: kick F4, floor tom A4, snare C5, toms D5 / E5, hi-hat G5 with an x head,
 its pedal D4 x, ride F5 x, bell F5 diamond, crash A5 x ...). Time: 24 divisions to a
-quarter, our ticks. Each beat of the meter is written on its own: its notes and rests on
-the coarsest grid that holds them (a straight one, or a triplet one as a 3:2 tuplet),
-beamed together; notes at one instant form a chord; flams and drags are slashed grace
+quarter, our ticks. Two voices, as drum-set parts are written: the hands (stick hitpoints)
+in voice 1 with stems up, the feet (kick, hi-hat foot) in voice 2 with stems down after a
+``backup``; a voice with nothing in a bar has a whole-bar rest. Each beat of each voice is
+written on its own: its notes and rests on the coarsest grid that holds them (a straight
+one, or a triplet one as a 3:2 tuplet), beamed together (a beat with no note is one rest of
+the beat's length); notes of one voice at one instant form a chord; flams and drags are slashed grace
 notes before the main note; accents (velocity >= 110) and ghost notes (<= 50, in
 parentheses) are marked; the sticking (R / L, set or planned) is text under the notes.
 """
@@ -154,20 +157,26 @@ def to_bytes(song: Song, kit, stickings: str = "planned") -> tuple[bytes, list[s
         if block.length != song.meter.bar_steps:
             problems.append(f"block {bi + 1} is {block.length} steps, not a bar: written as a "
                             "full bar, rests at its end")
-        by_tick: dict[int, list[tuple[str, object]]] = {}
+        # Drum-set notation's two voices: the hands stems up, the feet stems down.
+        voices: dict[int, dict[int, list[tuple[str, object]]]] = {1: {}, 2: {}}
         for (hid, step), n in block.notes.items():
             if hid not in ins.by_hid:
                 problems.append(f"block {bi + 1}: {hid} has no place on the staff: left out")
                 continue
-            by_tick.setdefault(step * 3 + n.offset, []).append((hid, n))
-        if not by_tick:
-            note = _sub(m, "note")
-            _sub(note, "rest", measure="yes")
-            _sub(note, "duration", bar)
-            _sub(note, "voice", 1)
+            v = 2 if refs[hid].hitpoint.kind in FOOT_KINDS else 1
+            voices[v].setdefault(step * 3 + n.offset, []).append((hid, n))
+        if not voices[1] and not voices[2]:
+            _measure_rest(m, bar, 1)
         else:
-            for b0, blen in _beats(song):
-                _write_beat(m, b0, blen, by_tick, ins, refs, hands, song_tick, problems)
+            for v in (1, 2):
+                if v == 2:
+                    _sub(_sub(m, "backup"), "duration", bar)
+                if not voices[v]:
+                    _measure_rest(m, bar, v)
+                    continue
+                for b0, blen in _beats(song):
+                    _write_beat(m, b0, blen, voices[v], ins, refs, hands, song_tick, problems,
+                                v)
         song_tick += block.length * 3
     ET.indent(root)
     head = ('<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE score-partwise PUBLIC '
@@ -176,8 +185,17 @@ def to_bytes(song: Song, kit, stickings: str = "planned") -> tuple[bytes, list[s
     return (head + ET.tostring(root, encoding="unicode") + "\n").encode("utf-8"), problems
 
 
+def _measure_rest(m, bar: int, voice: int) -> None:
+    note = _sub(m, "note")
+    _sub(note, "rest", measure="yes")
+    _sub(note, "duration", bar)
+    _sub(note, "voice", voice)
+
+
 def _write_beat(m, b0: int, blen: int, by_tick, ins: _Instruments, refs, hands, song_tick,
-                problems) -> None:
+                problems, voice: int = 1) -> None:
+    """One beat of one voice: its notes and rests on the beat's grid, beamed together."""
+    stem = "up" if voice == 1 else "down"
     pos = sorted(t - b0 for t in by_tick if b0 <= t < b0 + blen)
     unit, triplet = _grid(pos, blen)
     slots = blen // unit
@@ -216,7 +234,7 @@ def _write_beat(m, b0: int, blen: int, by_tick, ins: _Instruments, refs, hands, 
             n = _sub(m, "note")
             _sub(n, "rest")
             _sub(n, "duration", tdur)
-            _sub(n, "voice", 1)
+            _sub(n, "voice", voice)
             _sub(n, "type", typ)
             for _ in range(dots):
                 _sub(n, "dot")
@@ -230,9 +248,9 @@ def _write_beat(m, b0: int, blen: int, by_tick, ins: _Instruments, refs, hands, 
                     g = _sub(m, "note")
                     _sub(g, "grace", slash="yes")
                     _unpitched(g, ins, hid)
-                    _sub(g, "voice", 1)
+                    _sub(g, "voice", voice)
                     _sub(g, "type", "eighth" if note.grace == "flam" else "16th")
-                    _sub(g, "stem", "up")
+                    _sub(g, "stem", stem)
                     _notehead(g, ins, hid, note, refs)
         beam = None
         beam_at = [e[0] for e in beamable]
@@ -248,12 +266,12 @@ def _write_beat(m, b0: int, blen: int, by_tick, ins: _Instruments, refs, hands, 
             _unpitched(n, ins, hid)
             _sub(n, "duration", tdur)
             _sub(n, "instrument", id=ins.by_hid[hid][0])
-            _sub(n, "voice", 1)
+            _sub(n, "voice", voice)
             _sub(n, "type", typ)
             for _ in range(dots):
                 _sub(n, "dot")
             _time_mod(n, triplet, unit, None)
-            _sub(n, "stem", "up")
+            _sub(n, "stem", stem)
             _notehead(n, ins, hid, note, refs)
             if ci == 0 and beam:
                 _sub(n, "beam", beam, number=1)

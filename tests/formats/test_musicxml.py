@@ -111,19 +111,31 @@ def test_demo_songs_parse_back_with_planned_stickings(name, tmp_path):
     got, _, lyrics = parsed(out)
     assert got == expected(song)
     assert lyrics and set("".join(lyrics)) <= {"R", "L"}
-    # Beaming by beat: a beam never runs across a beat.
+    # Beaming by beat: a beam never runs across a beat (in either voice). Two voices: the
+    # hands stems up in voice 1, the feet stems down in voice 2, each filling the bar.
     root = ET.parse(out).getroot()
+    bar = song.meter.bar_steps * 3
     for m in root.iter("measure"):
-        t, open_at = 0, None
-        for n in m.iter("note"):
-            if n.find("chord") is not None or n.find("grace") is not None:
+        t, open_at, filled = 0, None, {}
+        for n in m:
+            if n.tag == "backup":
+                t -= int(n.findtext("duration"))
                 continue
+            if n.tag != "note" or n.find("chord") is not None or n.find("grace") is not None:
+                continue
+            voice = n.findtext("voice")
+            if n.find("rest") is None:
+                foot = n.find("unpitched/display-octave").text == "4" and \
+                    n.find("unpitched/display-step").text in ("F", "D")
+                assert (voice, n.findtext("stem")) == (("2", "down") if foot else ("1", "up"))
             beam = n.find("beam")
             if beam is not None and beam.text == "begin":
                 open_at = t // 24
             if beam is not None and beam.text == "end":
                 assert t // 24 == open_at
             t += int(n.findtext("duration"))
+            filled[voice] = filled.get(voice, 0) + int(n.findtext("duration"))
+        assert set(filled.values()) == {bar}, filled
 
 
 def test_a_beat_mixing_32nds_and_thirds(default_kit, tmp_path):
