@@ -137,6 +137,31 @@ def role_of(name: str) -> tuple[str | None, str]:
     return None, ""
 
 
+# Hand percussion a drummer can play with sticks on a drum-kit part, and how high it
+# sounds (0 highest .. 3 lowest, the toms' scale of ``tom_rank``); bells go to a cowbell.
+# Claps, shakers, maracas, tambourines and snaps have no part to play them on.
+_HAND_DRUMS = [
+    (r"(dun|sangban|kenkeni|agogo|gankogui).*bell|\bbell\b.*(dun|sangban|kenkeni)", "bell"),
+    (r"kenkeni", 0.5), (r"sangban", 1.5), (r"dununba|dundun|doundoun", 2.8),
+    (r"djembe.*slap", 0.2), (r"djembe.*tone", 1.0), (r"djembe.*(bass|low)", 2.6),
+    (r"djembe", 1.0),
+    (r"bongo.*(hi|high)", 0.0), (r"bongo", 0.4),
+    (r"(conga|quinto).*(hi|high|slap|mute)|quinto", 0.8), (r"tumba|conga.*(lo|low)", 2.2),
+    (r"conga", 1.4), (r"cajon.*(slap|high|hi)", 0.6), (r"cajon", 2.7),
+    (r"timbal", 0.3), (r"tabla", 0.6), (r"taiko", 2.9), (r"(?<!bass )drum \d", 1.5),
+]
+
+
+def hand_drum_of(name: str) -> float | str | None:
+    """How a hand-percussion instrument is approximated: a tom rank (0 high .. 3 low), the
+    cowbell ("bell"), or None (nothing a stick plays)."""
+    n = re.sub(r"\(.*?\)", "", name.lower())
+    for pattern, what in _HAND_DRUMS:
+        if re.search(pattern, n):
+            return what
+    return None
+
+
 def tom_rank(name: str) -> float:
     """Higher toms first: hi/high/1 < mid/2 < low/3 < floor."""
     n = name.lower()

@@ -9,7 +9,11 @@ Each instrument becomes the hitpoint of the part whose role it plays (from its n
 ``h2common.role_of``); the parts stand where the default kit (a standard right-handed
 5-piece) has them, and a second crash, a splash, a china or a cowbell are added with the
 catalog's operations (``core.kit.ops.add_part``) on the kick's cymbal arms and cowbell
-mount. Parts and stick hitpoints that no instrument plays are removed. An instrument's
+mount. Parts and stick hitpoints that no instrument plays are removed. Toms beyond the
+default kit's three, and hand drums a stick can play (``h2common.hand_drum_of``: djembes,
+duns, congas ... ranked by pitch among the toms; their bells on the cowbell), are added
+where they fit beside the others (``add_tom``: the kit editor's placement), the
+approximation said in one line. An instrument's
 layers become its dynamic levels (Hydrogen's velocity 0..1 times 128). Its volume x gain
 becomes the hitpoint's force.
 
@@ -29,6 +33,7 @@ from core import confine
 from core.formats.h2common import (
     H2Instrument,
     HydrogenError,
+    hand_drum_of,
     instruments,
     parse_xml,
     role_of,
@@ -95,6 +100,7 @@ class KitImport:
     # Hydrogen instrument id -> our hitpoint (and the hi-hat state its sound means)
     hitpoints: dict[str, tuple[str, str | None]] = field(default_factory=dict)
     names: dict[str, str] = field(default_factory=dict)  # instrument id -> its name
+    approximated: list[str] = field(default_factory=list)  # "instrument -> part"
     _tmp: tempfile.TemporaryDirectory | None = None
 
     def close(self) -> None:
@@ -180,9 +186,15 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
     taken: dict[str, str] = {}  # our hitpoint -> the instrument name playing it
     placed: list[tuple[H2Instrument, str, str | None]] = []
     toms, extras, unplaced = [], [], []
+    hand: list[tuple[H2Instrument, float]] = []  # hand drums played as toms
     for ins in inst:
         role, art = role_of(ins.name)
-        if role is None:
+        if role is None and isinstance(hand_drum_of(ins.name), float):
+            hand.append((ins, hand_drum_of(ins.name)))
+        elif role is None and hand_drum_of(ins.name) == "bell":
+            extras.append((ins, "cowbell"))
+            imp.approximated.append(f"{ins.name} -> a cowbell")
+        elif role is None:
             unplaced.append(f"{ins.name} (no drum-kit part)")
         elif role == "tom":
             toms.append(ins)
@@ -207,24 +219,37 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
                 continue
             taken[hid] = ins.name
             placed.append((ins, hid, None))
-    # Toms: highest first onto tom1, tom2; one named floor (or the lowest of three or
-    # more) onto the floor tom.
-    toms.sort(key=lambda i: tom_rank(i.name))
-    floor = [t for t in toms if tom_rank(t.name) >= 3.0][:1]
-    if not floor and len(toms) >= 3:
-        floor = [toms[-1]]
-    racks = [t for t in toms if t not in floor]
+    # Toms: highest first onto tom1, tom2; those named floor (or the lowest of three or
+    # more) onto floor toms; hand drums after the kit's own toms, by how high they sound.
+    # Toms beyond the default kit's are added where they fit (``add_tom``).
+    rank = {i.id: tom_rank(i.name) for i in toms} | {i.id: r for i, r in hand}
+    toms.sort(key=lambda i: rank[i.id])
+    floor = [t for t in toms if rank[t.id] >= 3.0]
+    hand.sort(key=lambda x: x[1])
+    drums = toms + [i for i, _ in hand]
+    if not floor and len(drums) >= 3:
+        low = max(drums, key=lambda i: (rank[i.id], drums.index(i)))
+        floor = [low]
+    racks = [t for t in drums if t not in floor]
+    extra_toms: list[tuple[H2Instrument, str]] = []
     for ins, hid in [*zip(racks, RACK_TOMS), *zip(floor, (FLOOR_TOM,))]:
         taken[hid] = ins.name
         placed.append((ins, hid, None))
-    for ins in racks[len(RACK_TOMS):]:
-        imp.hitpoints[ins.id] = (RACK_TOMS[-1], None)
-        unplaced.append(f"{ins.name} (a tom more than the kit holds: its notes play "
-                        f"{RACK_TOMS[-1]})")
+    extra_toms += [(i, "rack-tom") for i in racks[len(RACK_TOMS):]]
+    extra_toms += [(i, "floor-tom") for i in floor[1:]]
+    for ins, _ in hand:
+        where = next((h for i, h, _ in placed if i is ins), None)
+        imp.approximated.append(f"{ins.name} -> " + (where.split("/")[0] if where
+                                                    else "an added tom"))
     # Extra cymbals and the cowbell, added with the catalog's operations.
     arms = 0
+    bell = None
     for ins, role in extras:
         try:
+            if role == "cowbell" and bell is not None:
+                imp.hitpoints[ins.id] = (bell, None)
+                unplaced.append(f"{ins.name} (a second cowbell: its notes play {bell})")
+                continue
             if role == "cowbell":
                 mount = ops.add_part(kit, "kick", "cowbell-mount")
                 part = ops.add_part(kit, mount.id, "cowbell")
@@ -239,6 +264,8 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
             continue
         sticks = [h for h in part.hitpoints if h.kind in STICK_KINDS]
         placed.append((ins, f"{part.id}/{sticks[0].name}", None))
+        if role == "cowbell":
+            bell = placed[-1][1]
     # Levels from the layers; every other level of the default kit goes.
     for ref in list(kit.hitpoints()):
         ref.hitpoint.levels = []
@@ -248,6 +275,27 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
         hp.force = max(0.0, min(400.0, round(100.0 * ins.volume * ins.gain, 1)))
         imp.hitpoints[ins.id] = (hid, state)
     _prune(kit)
+    # More toms than the default kit holds: each where it fits beside the others (the
+    # kit editor's placement), after the unplayed parts are gone and left their room.
+    for ins, kind in extra_toms:
+        hid = add_tom(kit, kind)
+        if hid is None:
+            fallback = RACK_TOMS[-1] if kind == "rack-tom" else FLOOR_TOM
+            if fallback not in {r.id for r in kit.hitpoints()}:
+                fallback = next((r.id for r in kit.hitpoints()
+                                 if r.part.role in ("rack-tom", "floor-tom")), None)
+            if fallback is not None:
+                imp.hitpoints[ins.id] = (fallback, None)
+            unplaced.append(f"{ins.name} (a tom more than there is room for"
+                            + (f": its notes play {fallback})" if fallback else ")"))
+            continue
+        _, hp = ops.get_hitpoint(kit, hid)
+        hp.levels = levels_of(ins, folder, imp)
+        hp.force = max(0.0, min(400.0, round(100.0 * ins.volume * ins.gain, 1)))
+        imp.hitpoints[ins.id] = (hid, None)
+        imp.approximated[:] = [a.replace(f"{ins.name} -> an added tom",
+                                         f"{ins.name} -> {hid.split('/')[0]}")
+                               for a in imp.approximated]
     if not any(r.hitpoint.levels for r in kit.hitpoints()):
         imp.close()
         raise HydrogenError("no instrument of this kit is a drum-kit part (kick, snare, "
@@ -265,9 +313,42 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
         else:
             imp.lines.append(f"mute group {g} ({', '.join(imp.names[i] for i in ids)}): not "
                              "kept (chokes exist only inside a hi-hat)")
+    if imp.approximated:
+        imp.lines.append("approximated: hand percussion played with sticks on drum-kit parts "
+                         f"({', '.join(imp.approximated)})")
     for u in unplaced:
         imp.lines.append(f"not imported: {u}")
     return imp
+
+
+# Where an added tom may go, in order: a rack tom in a snare-basket stand of its own or on
+# a clamp on a cymbal stand's tube; a floor tom on legs of its own.
+TOM_CARRIERS = {"rack-tom": (("root", "snare-stand"), ("cymbal-stand", "tom-clamp"),
+                             ("cymbal-boom-stand", "tom-clamp")),
+                "floor-tom": (("root", "floortom-legs"),)}
+
+
+def add_tom(kit: Kit, kind: str) -> str | None:
+    """Adds a tom of ``kind`` where it fits beside the others (``core.kit.placement``
+    through ``ops.add_part(place=True)``); returns its head hitpoint, or None when no
+    carrier has room."""
+    from core.kit import ops
+
+    for parent_type, carrier in TOM_CARRIERS[kind]:
+        parents = [kit.root] if parent_type == "root" else [
+            p for p in kit.parts() if p.type == parent_type]
+        for parent in parents:
+            if carrier not in ops.allowed_children(kit, parent.id):
+                continue
+            holder = ops.add_part(kit, parent.id, carrier, place=True)
+            try:
+                tom = ops.add_part(kit, holder.id, kind, place=True)
+            except ops.KitEditError:
+                ops.remove_part(kit, holder.id)
+                continue
+            head = next(h for h in tom.hitpoints if h.kind in STICK_KINDS)
+            return f"{tom.id}/{head.name}"
+    return None
 
 
 def _prune(kit: Kit) -> None:

@@ -26,9 +26,9 @@ KITS = sorted((H2 / "drumkits").glob("*/drumkit.xml")) if (H2 / "drumkits").is_d
 SONGS = sorted([*(H2 / "demo_songs").glob("*.h2song"), *(H2 / "drumkits").glob("*/*.h2song")]) \
     if H2.is_dir() else []
 NO_DATA = "hydrogen-data is not installed"
-# Kits with no drum-kit instrument at all (hand percussion, African drums): refused in one
-# line, by name, instead of becoming an empty kit.
-NOT_A_DRUM_KIT = {"circAfrique v4"}
+# Kits with no drum-kit instrument at all, refused in one line by name instead of becoming
+# an empty kit: none now (circAfrique v4's hand drums import as toms, its bells as a cowbell).
+NOT_A_DRUM_KIT: set[str] = set()
 
 
 def write_wav(path: Path, value: float = 0.5, n: int = 32) -> None:
@@ -286,3 +286,81 @@ def test_a_song_whose_sequence_is_unusable_is_one_line(tmp_path, pattern, bars, 
                        cwd=ROOT, capture_output=True, text=True, check=False, timeout=120)
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
     assert "bad.h2song" in r.stderr and not out.exists()
+
+
+def hand_kit(folder: Path) -> Path:
+    """A kit of hand percussion only, named as Debian's circAfrique v4 names its
+    instruments: djembe slap / tone / bass, the three dunun heads, a dunun bell, a
+    shaker."""
+    folder.mkdir(parents=True, exist_ok=True)
+    names = ["Djembe1 Slap", "Djembe1 Tone", "Djembe1 Bass", "Kenkeni1 Head Hit",
+             "Sangban1 Head Hit", "Dununba1 Head Hit", "Kenkeni1 Bell", "Shaker"]
+    body = []
+    for i, name in enumerate(names):
+        write_wav(folder / f"h{i}.wav", 0.02 * (i + 1))
+        body.append(instrument(i, name, [(f"h{i}.wav", 0, 1)]))
+    (folder / "drumkit.xml").write_text(
+        '<?xml version="1.0"?><drumkit_info xmlns="http://www.hydrogen-music.org/drumkit">'
+        f"<name>Hands</name><instrumentList>{''.join(body)}</instrumentList></drumkit_info>")
+    return folder / "drumkit.xml"
+
+
+def test_hand_percussion_becomes_toms_placed_beside_each_other(tmp_path):
+    from core.kit import placement
+
+    imp = h2kit.read(hand_kit(tmp_path / "Hands"))
+    kit = imp.kit
+    toms = [p for p in kit.parts() if p.role in ("rack-tom", "floor-tom")]
+    cow = [p for p in kit.parts() if p.role == "cowbell"]
+    heads = {imp.hitpoints[str(i)][0] for i in range(6)}
+    # Six hand drums: as many drums as there is room for, each a tom of its own; the
+    # rest play the nearest (said so); the bell on the cowbell, the shaker not imported.
+    assert len(toms) >= 4 and len(heads) == len(toms)
+    assert imp.hitpoints["6"][0].startswith(cow[0].id + "/")
+    text = "\n".join(imp.lines)
+    approx = [line for line in imp.lines if line.startswith("approximated: hand percussion")]
+    assert len(approx) == 1 and "Djembe1 Slap -> " in approx[0] and "Kenkeni1 Bell -> a cowbell" \
+        in approx[0]
+    assert "not imported: Shaker (no drum-kit part)" in text
+    new = {p.id for p in kit.parts()} - {"kick", "tomholder1", "tom1", "tom2", "legs1",
+                                         "floortom1"}
+    assert [o for o in placement.overlaps(kit, 0.0) if new & set(o[:2])] == []
+    # The highest (the djembe's slap) on tom1, the lowest (dununba) on the floor tom.
+    assert imp.hitpoints["0"][0] == "tom1/head" and imp.hitpoints["5"][0] == "floortom1/head"
+    out = tmp_path / "hands.toml"
+    save_kit(kit, out)
+    imp.close()
+    back = load_kit(out)
+    from core.song.model import Block, Note, Song
+
+    sounding = [r.id for r in back.hitpoints() if r.hitpoint.levels]
+    song = Song(title="t", tempo=120.0, blocks=[
+        Block(32, notes={(h, 4 * (i % 8)): Note(100)}) for i, h in enumerate(sounding)])
+    x = short_render(back, song, tmp_path / "k.wav").reshape(-1, 2)
+    step = round(60 / 120 / 8 * 44100)
+    for i, h in enumerate(sounding):
+        at = (32 * i + 4 * (i % 8)) * step
+        assert np.abs(x[at:at + 2000]).max() > 30, h
+
+
+def test_more_toms_than_the_default_kit_are_added_where_they_fit(tmp_path):
+    folder = tmp_path / "Six"
+    folder.mkdir()
+    names = ["Kick", "Snare", "Tom 1", "Tom 2", "Tom 3", "Tom 4", "Floor Tom 1", "Floor Tom 2"]
+    body = []
+    for i, name in enumerate(names):
+        write_wav(folder / f"s{i}.wav", 0.02 * (i + 1))
+        body.append(instrument(i, name, [(f"s{i}.wav", 0, 1)]))
+    (folder / "drumkit.xml").write_text(
+        '<?xml version="1.0"?><drumkit_info><name>Six</name><instrumentList>'
+        f"{''.join(body)}</instrumentList></drumkit_info>")
+    imp = h2kit.read(folder / "drumkit.xml")
+    heads = [imp.hitpoints[str(i)][0] for i in range(2, 8)]
+    racks = [p for p in imp.kit.parts() if p.role == "rack-tom"]
+    floors = [p for p in imp.kit.parts() if p.role == "floor-tom"]
+    placed = len(set(heads))
+    assert placed >= 5 and len(racks) + len(floors) == placed
+    assert len(floors) == 2  # both floor toms, the second on legs of its own
+    lost = [line for line in imp.lines if "more than there is room" in line]
+    assert len(lost) == 6 - placed
+    imp.close()
