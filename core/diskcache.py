@@ -120,7 +120,7 @@ def fingerprint() -> str:
 
 
 def content_hash(*values) -> str:
-    """A hash of ``values``' content: numbers, strings, paths, numpy arrays, lists, tuples,
+    """A hash of ``values``' content: numbers, strings, bytes, paths, numpy arrays, lists, tuples,
     dicts (in order), sets (sorted) and dataclasses (their public fields, by name). Raises
     ``NotHashable`` for anything else."""
     h = hashlib.sha256()
@@ -132,6 +132,9 @@ def content_hash(*values) -> str:
 def _feed(h, v) -> None:
     if v is None or isinstance(v, (bool, int, float, str, complex)):
         h.update(f"{type(v).__name__}:{v!r};".encode())
+    elif isinstance(v, (bytes, bytearray)):
+        h.update(f"bytes:{len(v)};".encode())
+        h.update(v)
     elif isinstance(v, enum.Enum):
         h.update(f"enum:{type(v).__qualname__}.{v.name};".encode())
     elif isinstance(v, PurePath):

@@ -14,6 +14,7 @@ cached; anything ``diskcache`` cannot hash is simply built.
 """
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 from core import diskcache
@@ -31,7 +32,7 @@ def _figure_key(figure) -> str | None:
     if path is None:
         return None
     try:
-        return "file:" + diskcache.content_hash(Path(path).read_bytes())
+        return "file:" + hashlib.sha256(Path(path).read_bytes()).hexdigest()
     except OSError:
         return None
 

@@ -188,3 +188,19 @@ def test_check_motion_same_output_cached_and_numba_free(tmp_path):
                        capture_output=True, text=True, env=env, check=False)
     assert r.returncode == 0, r.stderr  # the reach table from the cache: no IK, no numba
     assert r.stdout == tl_off
+
+
+def test_a_figure_from_a_file_is_cached_by_its_content(cache, monkeypatch):
+    from core.motion.figure import load_figure
+
+    nancy = ROOT.parent / "shared" / "testdata" / "hanim" / "nancy_h-anim.wrl"
+    if not nancy.is_file():
+        pytest.skip("shared test data not here")
+    song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
+    figure = load_figure(nancy)
+    built = Performance.build(kit, song, figure=figure)
+    cached.performance(kit, song, figure=figure)
+    _no_build(monkeypatch)
+    again = cached.performance(kit, song, figure=figure)
+    assert again.rig.figure is figure
+    _assert_same(built, again)
