@@ -283,8 +283,9 @@ class DrumtutorApp(App):
         self.message = message
         line = self.main_screen.query_one("#status", Static)
         line.set_class(error, "error")
+        # One line, cut to the width: no layout pass for it (one would cost every key).
         line.update(Text(message.splitlines()[0] if message else "", no_wrap=True,
-                         overflow="ellipsis"))
+                         overflow="ellipsis"), layout=False)
         if error:
             self.bell()
 
@@ -324,7 +325,7 @@ class DrumtutorApp(App):
         for p, st in parts:
             t.append(" │ ", Style(color="#585858"))
             t.append(p, st)
-        self.main_screen.query_one("#header", Static).update(t)
+        self.main_screen.query_one("#header", Static).update(t, layout=False)  # one line
 
     def on_resize(self, event) -> None:
         self._fit(event.size.width, event.size.height)
@@ -380,8 +381,16 @@ class DrumtutorApp(App):
     def _derive(self) -> None:
         if self.deriver is None:
             return
-        kit, song = self.doc.snapshot()
-        self.deriver.submit(Job(self.doc.revision, kit, song))
+        doc = self.doc
+
+        def job() -> Job:
+            # On the derive thread, once a burst of edits is over: one copy a burst, not
+            # one a key on the UI thread; the lock keeps the revision and the copy one.
+            with doc.lock:
+                kit, song = doc.snapshot()
+                return Job(doc.revision, kit, song)
+
+        self.deriver.submit(job)
 
     def _post(self, what: str):
         def send(revision: int, value) -> None:

@@ -4,6 +4,9 @@ performance, recomputed after edits.
 Edits come in bursts (a key held down), and building a performance takes about half a
 second, so requests are debounced and only the newest one is ever computed: a result for
 an older revision is still delivered (the app shows it as stale until the newest lands).
+A request may be a function that makes the job: it is called here, on the worker thread,
+once the burst is over, so the copy of the song and kit a job needs is made once a burst
+and off the UI thread, not once a key on it.
 """
 from __future__ import annotations
 
@@ -42,14 +45,16 @@ class Deriver:
         self.after = after  # extra work per job (the transport's new events)
         self.debounce_s = debounce_s
         self._cond = threading.Condition()
-        self._pending: Job | None = None
+        self._pending: Job | Callable[[], Job] | None = None
         self._submitted_at = 0.0
         self._stop = False
         self._busy = False
         self._thread = threading.Thread(target=self._run, name="derive", daemon=True)
         self._thread.start()
 
-    def submit(self, job: Job) -> None:
+    def submit(self, job: Job | Callable[[], Job]) -> None:
+        """A job, or a function returning one (called on the worker thread after the
+        debounce; a newer submission replaces an older one before it is called)."""
         with self._cond:
             self._pending = job
             self._submitted_at = time.monotonic()
@@ -67,18 +72,30 @@ class Deriver:
         self._thread.join(timeout)
 
     def _next(self) -> Job | None:
-        with self._cond:
-            while True:
-                while self._pending is None and not self._stop:
-                    self._cond.wait()
-                if self._stop:
-                    return None
-                quiet = time.monotonic() - self._submitted_at
-                if quiet >= self.debounce_s:
-                    job, self._pending = self._pending, None
-                    self._busy = True
-                    return job
-                self._cond.wait(self.debounce_s - quiet)
+        """The newest job once the burst is over (made here when it was submitted as a
+        function); None when stopped."""
+        while True:
+            with self._cond:
+                while True:
+                    while self._pending is None and not self._stop:
+                        self._cond.wait()
+                    if self._stop:
+                        return None
+                    quiet = time.monotonic() - self._submitted_at
+                    if quiet >= self.debounce_s:
+                        job, self._pending = self._pending, None
+                        self._busy = True
+                        break
+                    self._cond.wait(self.debounce_s - quiet)
+            if not callable(job):
+                return job
+            try:
+                return job()
+            except Exception as exc:  # noqa: BLE001 - reported like a failed derivation
+                if self.on_error is not None:
+                    self.on_error(-1, exc)
+                with self._cond:
+                    self._busy = False
 
     def _run(self) -> None:
         from core.motion.plan import planned_strokes

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+from rich.cells import cell_len
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
@@ -85,6 +86,17 @@ class GridLines:
     cell_lines: tuple[int, ...]  # the index in ``lines`` of each line of cells
     x0: int  # the x of step 0 in every line of cells
     step_columns: tuple[int, ...]  # the column of each step after x0
+    widths: tuple[int, ...] = ()  # each line's cells (WIDE where a character is wider)
+
+
+WIDE = 1 << 30  # a line holding a character wider than a cell (in a hitpoint's name)
+
+
+def line_width(line: Line) -> int:
+    """The line's width in cells; ``WIDE`` when a character is wider than one cell, so
+    that such a line is repainted whole rather than cell by cell."""
+    chars = sum(len(text) for text, _ in line)
+    return chars if sum(cell_len(text) for text, _ in line) == chars else WIDE
 
 
 def label_width(hids) -> int:
@@ -196,7 +208,8 @@ def draw(st: GridState) -> GridLines:
                       *_cells(block.length, beats, stick_cell)))
     lines.append(((cursor_text(song, block, cursor_hid, st.step), _LABEL),))
     return GridLines(tuple(lines), tuple(cell_lines), width + 3,
-                     tuple(step_columns(meter, block.length)))
+                     tuple(step_columns(meter, block.length)),
+                     tuple(line_width(line) for line in lines))
 
 
 def _note_line(song: Song, block: Block, hid: str, r: int, st: GridState, beats: set,

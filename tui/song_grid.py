@@ -16,7 +16,6 @@ import copy
 from dataclasses import replace
 from typing import ClassVar
 
-from rich.cells import cell_len
 from rich.text import Text
 from textual.binding import Binding
 from textual.geometry import Region
@@ -818,7 +817,7 @@ class SongGrid(Widget, can_focus=True):
         width = self.size.width
         new = self._lines()
         if (len(new.lines) != len(drawn.lines) or len(new.lines) > self.size.height
-                or any(_cells(line) > width for line in (*new.lines, *drawn.lines))):
+                or max(new.widths + drawn.widths) > width):
             return regions  # lines come or go or wrap: all of it
         keep = [r for r in regions if r != whole]
         dx, dy = self.content_offset
@@ -884,9 +883,3 @@ class SongGrid(Widget, can_focus=True):
             return line
         return grid_render.with_playhead(line, x)
 
-
-def _cells(line) -> int:
-    """The line's width in cells; a character wider than a cell (a hitpoint's name)
-    counts as too wide, so such a line is repainted whole rather than by cell."""
-    chars = sum(len(text) for text, _ in line)
-    return chars if sum(cell_len(text) for text, _ in line) == chars else 1 << 30
