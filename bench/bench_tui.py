@@ -2,7 +2,8 @@
 120x40 and 80x24. Reports bytes written to the terminal per second (tmux pipe-pane),
 view frames shown per second, CPU (% of one core) and RSS of the app while playing, RSS
 idle, and key-to-screen latency (a velocity key while playing until tmux's screen shows
-it; median and worst of several presses). Prints figures; asserts nothing.
+it; median and worst of several presses); first the time to the grid and to the drummer
+on a cold start, a new song and a warm start. Prints figures; asserts nothing.
 
     .venv/bin/python bench/bench_tui.py [--seconds 6] [--sizes 120x40,80x24]
                                         [--modes halfblock,kitty,sixel,none]
@@ -117,14 +118,63 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
             "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat)}
 
 
+def start_time(tmp: Path, label: str, cache: str, numba_cache: str | None,
+               cols: int = 120, rows: int = 40) -> dict:
+    """Seconds from launch to the grid, and to the drummer (the "preparing the drummer"
+    line gone: the performance is in and its first frame requested); RSS then."""
+    sock = f"bench-tui-start-{os.getpid()}-{label}"
+    env = f"DRUMTUTOR_AUDIO=null TERM=tmux-256color DRUMTUTOR_CACHE={cache}"
+    if numba_cache:
+        env += f" NUMBA_CACHE_DIR={numba_cache}"
+    cmd = f"exec env {env} {APP} {SONG} --graphics halfblock"
+    t0 = time.monotonic()
+    tmux(sock, "new-session", "-d", "-x", str(cols), "-y", str(rows), cmd)
+    try:
+        pid = int(tmux(sock, "display-message", "-p", "#{pane_pid}").strip())
+        grid = wait_for(lambda: "kick/pedal" in screen(sock), 120, step=0.02)
+        t_grid = time.monotonic() - t0 if grid else float("nan")
+        ready = wait_for(lambda: "kick/pedal" in (sc := screen(sock))
+                         and "preparing the drummer" not in sc, 180, step=0.02)
+        t_drummer = time.monotonic() - t0 if ready else float("nan")
+        time.sleep(2.0)
+        rss = rss_mib(pid)
+        tmux(sock, "send-keys", "C-q")
+        time.sleep(0.3)
+        tmux(sock, "send-keys", "C-q")
+        time.sleep(0.5)
+    finally:
+        tmux(sock, "kill-server", check=False)
+    return {"label": label, "grid_s": t_grid, "drummer_s": t_drummer, "rss": rss}
+
+
+def start_bench() -> None:
+    """Cold start (numba's cache and drumtutor's both empty), numba warm but the
+    performance not cached (a new song), and warm (the second start of the same song)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp)
+        print(f"{'start':<44} {'grid s':>6} {'drummer s':>9} {'RSS 2 s later':>13}")
+        for label, cache, numba in (
+                ("cold (both caches empty)", str(t / "c1"), str(t / "n1")),
+                ("numba warm, performance not cached", str(t / "c2"), None),
+                ("warm (performance cached)", str(t / "c2"), None)):
+            r = start_time(t, label.split()[0], cache, numba)
+            print(f"{label:<44} {r['grid_s']:6.1f} {r['drummer_s']:9.1f} {r['rss']:12.0f}M",
+                  flush=True)
+        print(f"load average {os.getloadavg()[0]:.1f}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--sizes", default="120x40,80x24")
     ap.add_argument("--modes", default="halfblock,kitty,sixel,none")
+    ap.add_argument("--starts-only", action="store_true", help="only the start times")
     args = ap.parse_args()
     if shutil.which("tmux") is None:
         print("bench_tui: tmux is not installed (apt-get install -y tmux): skipped")
+        return 0
+    start_bench()
+    if args.starts_only:
         return 0
     print(f"{'mode':<10} {'size':<7} {'KB/s':>7} {'fps':>5} {'CPU%':>5} {'RSS idle':>8} "
           f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15}")

@@ -48,8 +48,9 @@ class Transport:
         self._metronome = metronome
         self.count_in = count_in
         self._prog = Program.build(bank, score, tempo, metronome)
-        self._mixer = Mixer(bank)
-        self._mixer.warm()  # load the compiled kernel now, not in the first audio callback
+        # numpy until the compiled kernel is loaded, in the background at the first play
+        # (the same samples either way): an app that only shows the song holds no numba.
+        self._mixer = Mixer(bank, engine="auto")
         self._tails: list[Mixer] = []  # mixers of a replaced bank, fading out
         self._pos = 0  # next stream sample to render
         self._playing = False
@@ -169,6 +170,7 @@ class Transport:
                 return
             if self.output is not None:
                 self.output.open()  # an AudioError leaves the transport stopped
+            self._mixer.warm()  # the compiled kernel, loading in the background
             t = self._stopped_at if from_seconds is None else float(from_seconds)
             if t >= self._prog.length_s and self._loop is None:
                 t = 0.0
@@ -267,7 +269,7 @@ class Transport:
                 self._tails.append(old)
             t = self._song_seconds(float(self._pos)) if self._playing else self._stopped_at
             self.bank, self.score, self._prog = bank, score, prog
-            self._mixer = Mixer(bank)
+            self._mixer = Mixer(bank, engine="auto")
             if self._loop is not None and self._loop[1] >= len(score.block_steps):
                 self._loop = None  # the looped blocks are gone
             t = min(max(t, 0.0), prog.length_s)
@@ -356,7 +358,8 @@ class Transport:
             ev = self.bank.events([_Hit(0.0, hitpoint, int(velocity))])
             if not len(ev):
                 return False
-            self._audition = (Mixer(self.bank), ev.shifted(self._pos), 0)
+            self._audition = (Mixer(self.bank, engine="auto"), ev.shifted(self._pos), 0)
+            self._audition[0].warm()
         if self.output is not None:
             self.output.open()
             self.output.start()

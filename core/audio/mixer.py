@@ -32,6 +32,7 @@ A stroke without a state sounds as its hitpoint always did (bow closed, edge ope
 """
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -371,16 +372,46 @@ class VoiceBank:
         return Events.build(self.rate, rows)
 
 
+_KERNEL_READY = threading.Event()
+_KERNEL_LOCK = threading.Lock()
+_kernel_loading = False
+
+
+def load_kernel_in_background(bank: VoiceBank) -> None:
+    """Import numba and load the compiled mixing kernel on a thread of its own (~0.3 s,
+    ~90 MiB: docs/decisions/0012), so an "auto" mixer switches to it when it is ready.
+    Called when the live stream is first started, not before: an app that is not
+    playing never holds numba."""
+    global _kernel_loading
+    with _KERNEL_LOCK:
+        if _kernel_loading:
+            return
+        _kernel_loading = True
+
+    def load():
+        try:
+            from core.audio.kernel import mix_block  # noqa: F401
+
+            Mixer(bank, engine="numba").warm()  # the bank's own array types: one compile
+            _KERNEL_READY.set()
+        except Exception:  # noqa: BLE001 - the numpy engine goes on mixing, just slower
+            pass
+
+    threading.Thread(target=load, name="mixer-kernel", daemon=True).start()
+
+
 class Mixer:
     """Mixes events from a bank, block by block; the voice state survives between blocks.
 
-    ``engine``: "numba" (the compiled kernel, for the live stream) or "numpy" (the same
-    samples bit for bit without loading numba, for files: see ``core.audio.npmix``)."""
+    ``engine``: "numba" (the compiled kernel, for the live stream), "numpy" (the same
+    samples bit for bit without loading numba, for files: see ``core.audio.npmix``) or
+    "auto" (numpy until ``load_kernel_in_background`` has the kernel ready, then numba:
+    both give the same samples and share the voice state, so the switch is seamless)."""
 
     def __init__(self, bank: VoiceBank, max_voices: int = MAX_VOICES,
                  steal_fade_s: float = STEAL_FADE_S, choke_fade_s: float = CHOKE_FADE_S,
                  engine: str = "numba"):
-        if engine not in ("numba", "numpy"):
+        if engine not in ("numba", "numpy", "auto"):
             raise ValueError(f"unknown mixing engine {engine!r}")
         self.bank = bank
         self.engine = engine
@@ -394,7 +425,11 @@ class Mixer:
 
     def warm(self) -> None:
         """Run the kernel once on nothing, so numba's compiled code is loaded (~0.2 s the
-        first time in a process) before a real-time caller needs it."""
+        first time in a process) before a real-time caller needs it. An "auto" mixer's
+        kernel loads in the background instead (``load_kernel_in_background``)."""
+        if self.engine == "auto":
+            load_kernel_in_background(self.bank)
+            return
         state, self.state = self.state, VoiceState.new(self.max_voices)
         try:
             self.mix_into(np.zeros((1, 2), np.float32), 0, Events.empty())
@@ -405,7 +440,7 @@ class Mixer:
         """Add samples [start, start + len(out)) to ``out``; returns the next event index."""
         offs, lens, data = self.bank.packed()
         st = self.state
-        if self.engine == "numpy":
+        if self.engine == "numpy" or (self.engine == "auto" and not _KERNEL_READY.is_set()):
             from core.audio.npmix import mix_block as np_mix
 
             return np_mix(out, int(start), events.onset, events.sound, events.gain_l,

@@ -308,3 +308,34 @@ def test_set_song_drops_a_loop_on_a_block_that_is_gone(rock, default_kit):
     tr.set_song(default_kit, song_of([{("kick/pedal", 0): (100, 0)}], 113.0))
     assert tr.looping is None and tr.playing
     stream(tr, 5000)
+
+
+def test_an_idle_transport_holds_no_numba_and_plays_the_same_samples(tmp_path):
+    """The live mixer starts on numpy and switches to the compiled kernel once it has
+    loaded in the background, at the first play; the samples are the kernel's either way
+    (docs/decisions/0012)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    code = (
+        "import sys, numpy as np\n"
+        "from core.song.files import load_song\n"
+        "from core.transport import Transport\n"
+        "from core.audio import mixer as M\n"
+        f"song, kit = load_song({str(root / 'songs' / 'rock-beat.toml')!r})\n"
+        "t = Transport.for_song(kit, song, output=False)\n"
+        "assert 'numba' not in sys.modules, 'numba loaded before playing'\n"
+        "t.play()\n"
+        "a = t.render(4096)\n"
+        "assert M._KERNEL_READY.wait(60), 'kernel never loaded'\n"
+        "b = t.render(44100)\n"
+        "t2 = Transport.for_song(kit, song, output=False); t2._mixer.engine = 'numpy'\n"
+        "t2.play(); c = t2.render(4096 + 44100)\n"
+        "assert np.abs(c).max() > 0.01\n"
+        "assert np.array_equal(np.concatenate([a, b]), c)\n"
+        "assert 'numba' in sys.modules\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True,
+                       check=False)
+    assert r.returncode == 0, r.stderr
