@@ -4,6 +4,7 @@ is laid over one column of the cached lines, so moving it repaints that column o
 What is on screen stays exactly what Textual's own conversion of the whole text gives."""
 from __future__ import annotations
 
+import asyncio
 import io
 import re
 
@@ -56,6 +57,17 @@ class Written:
     def clear(self) -> None:
         self.updates.clear()
 
+    async def quiet(self, pilot) -> None:
+        """Until nothing is written for a while (the start's late paints, under load)."""
+        for _ in range(50):
+            self.clear()
+            for _ in range(5):
+                await pilot.pause()
+                await asyncio.sleep(0.03)
+            if not self.updates:
+                return
+        raise AssertionError("the app never stops writing")
+
     @property
     def bytes(self) -> int:
         return sum(len(u.encode()) for u in self.updates)
@@ -91,7 +103,8 @@ async def test_playhead_repaints_its_column_only(rock, monkeypatch):
     kit, song = rock
     app = make_app(kit, song)
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
+        # The sticking derived: nothing but the playhead changes the grid below.
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
         grid = app.grid
         draws = []
         real = grid_render.draw
@@ -171,10 +184,9 @@ async def test_a_key_repaints_only_the_cells_it_changes(rock):
     written = Written(app)
     async with app.run_test(size=SIZE) as pilot:
         await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
-        await pilot.pause()
+        await written.quiet(pilot)
         _, gy = _grid_origin(app)
         status_y = app.query_one("#status").region.y
-        written.clear()
         await pilot.press("plus")  # the velocity for new notes: the header says it
         await wait_until(pilot, lambda: "vel 108" in _line(app, 0) and written.updates)
         grid_cells = {(x, y) for x, y in written.cells() if y != status_y}
@@ -182,7 +194,7 @@ async def test_a_key_repaints_only_the_cells_it_changes(rock):
         assert grid_cells and all(y == gy for _, y in grid_cells), sorted(grid_cells)
         assert len(grid_cells) <= 3, sorted(grid_cells)
         # A cursor move: the old and the new cell, the two labels and the cursor's line.
-        written.clear()
+        await written.quiet(pilot)
         await pilot.press("right")
         cursor_line = 2 + len(app.grid.hids()) + 3
         await wait_until(pilot, lambda: "step 2 (beat 1" in _line(app, cursor_line)
@@ -196,7 +208,7 @@ async def test_a_key_repaints_only_the_cells_it_changes(rock):
         grid.set_play_at((0, 31))
         await pilot.pause()
         old = grid._lines()
-        written.clear()
+        await written.quiet(pilot)
         grid.set_play_at((1, 0))
         await wait_until(pilot, lambda: grid.block == 1 and written.updates)
         await pilot.pause()
@@ -223,6 +235,7 @@ async def test_playing_with_graphics_none_repaints_only_the_playhead(rock):
         async with app.run_test(size=SIZE) as pilot:
             await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
             grid = app.grid
+            await written.quiet(pilot)
             await pilot.press("f5")
             await wait_until(pilot, lambda: grid.play_at is not None and grid.play_at[1] >= 2)
             await pilot.pause()  # what the start of playing repaints is sent
