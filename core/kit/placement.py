@@ -23,6 +23,8 @@ CLEARANCE = 0.015  # m between two shapes (hoops, lugs and the sampling's gaps)
 RING = 24  # points on a drum's or cymbal's rim
 MAX_CANDIDATES = 600  # coarse samples of the search space before refining
 REFINE_ROUNDS = 4
+NEAR = 0.08  # m between bounding spheres below which two solids are sampled
+FAR = 0.10  # m beyond reach: a candidate this far out is judged on reach alone
 FLOOR_SPAN = 1.1  # m: a stand on the floor is searched within this of the throne
 ACCESS_SHARE = 0.6  # an access path runs from a hitpoint this share of the way to a shoulder
 
@@ -287,7 +289,10 @@ class _Problem:
         self.chain = _moving(kit, part)
         self.moving = sorted(set().union(*(_subtree_ids(p) for p in self.chain)))
         self.dofs = _dofs(kit, self.chain)
+        self.obj = {p.id: p for p in kit.parts()}  # the search moves them, never swaps them
+        self.top_parent = kit.parent_of(self.chain[-1])
         w = kit.world_matrices()
+        self.fixed = w
         static = [s for p in kit.parts() if p.id not in self.moving
                   for s in part_solids(kit, p, w[p.id])] + drummer_solids(kit)
         self.owner = [s.part for s in static]
@@ -295,10 +300,13 @@ class _Problem:
         self.a = np.array([s.axis for s in static]).reshape(-1, 3)
         self.r = np.array([s.radius for s in static])
         self.h = np.array([s.half for s in static])
-        pts = [_samples(s) for s in static]
-        self.pts = np.concatenate(pts) if pts else np.zeros((0, 3))
-        self.starts = np.cumsum([0] + [len(x) for x in pts])[:-1]
+        self.pts_of = [_samples(s) for s in static]
+        self.bound = np.hypot(self.r, self.h)  # each static solid's bounding sphere
         self.drummer = drummer_solids(kit)
+        body = [d for d in self.drummer if d.part == "_drummer"]
+        self.body = (np.array([d.centre for d in body]), np.array([d.axis for d in body]),
+                     np.array([d.radius for d in body]), np.array([d.half for d in body])
+                     ) if body else None
         self.shoulders = shoulders(kit)
         self.reach = tuple(kit.catalog.seat["stick_reach"])
         sub_ids = _subtree_ids(part)
@@ -340,9 +348,20 @@ class _Problem:
         elbow = grip + ACCESS_SHARE * (sh - grip)
         return [_tube(pid, a, grip, 0.012), _tube(pid, grip, elbow, seat["access_radius"])]
 
+    def _matrices(self) -> dict[str, np.ndarray]:
+        """World matrices of the moving parts only (the rest of the kit stays put)."""
+        top, parent = self.chain[-1], self.top_parent
+        out = {parent.id: self.fixed[parent.id]}
+        stack = [(parent, top)]
+        while stack:
+            par, child = stack.pop()
+            out[child.id] = out[par.id] @ self.kit.local_matrix(par, child)
+            stack.extend((child, c) for c in child.children)
+        return out
+
     def set(self, x: np.ndarray) -> None:
         for d, v in zip(self.dofs, x):
-            p = self.kit.part(d.part)
+            p = self.obj[d.part]
             vals = list(getattr(p, d.field))
             vals[d.axis] = float(v)
             setattr(p, d.field, tuple(vals))
@@ -351,22 +370,41 @@ class _Problem:
         """(worst clearance shortfall, cost, what is in the way). Feasible when the first
         is 0: clear of everything, the sticks' hitpoints in reach."""
         self.set(x)
-        w = self.kit.world_matrices()
+        w = self._matrices()
+        lo, hi = self.reach
+        far = 0.0
+        for pid, hp in self.sticks:  # out of reach by far: no need to look further
+            p = w[pid][:3, :3] @ np.asarray(hp.position) + w[pid][:3, 3]
+            dist = float(np.linalg.norm(self.shoulders - p, axis=1).min())
+            far = max(far, dist - hi, lo - dist)
+        if far > FAR:
+            return far, np.inf, "reach"
         mine = [s for pid in self.moving
-                for s in part_solids(self.kit, self.kit.part(pid), w[pid])]
+                for s in part_solids(self.kit, self.obj[pid], w[pid])]
         gaps = np.full(len(self.owner), np.inf)
         if mine and len(self.owner):
             for s in mine:
-                g1 = _sd_many(_samples(s), self.c, self.a, self.r, self.h).min(axis=0)
-                g2 = np.minimum.reduceat(_sd(self.pts, s), self.starts)
-                gaps = np.minimum(gaps, np.minimum(g1, g2))
-        for pid in self.moving:  # a new stand's legs beside the drummer's
-            for leg in leg_solids(self.kit.part(pid), w[pid]):
-                pts = _samples(leg)
-                for o in self.drummer:
-                    if o.part == "_drummer":
-                        k = self.owner.index("_drummer")
-                        gaps[k] = min(gaps[k], float(_sd(pts, o).min()))
+                # Bounding spheres first: a far solid's gap is their distance (a lower bound,
+                # exact enough where it only ranks places); near ones are sampled.
+                far_gap = (np.linalg.norm(self.c - s.centre, axis=1) - self.bound
+                           - math.hypot(s.radius, s.half))
+                near = np.flatnonzero(far_gap < NEAR)
+                g = far_gap
+                if len(near):
+                    g = far_gap.copy()
+                    g1 = _sd_many(_samples(s), self.c[near], self.a[near], self.r[near],
+                                  self.h[near]).min(axis=0)
+                    pts = [self.pts_of[i] for i in near]
+                    g2 = np.minimum.reduceat(_sd(np.concatenate(pts), s),
+                                             np.cumsum([0] + [len(x) for x in pts])[:-1])
+                    g[near] = np.minimum(g1, g2)
+                gaps = np.minimum(gaps, g)
+        legs = [leg for pid in self.moving  # a new stand's legs beside the drummer's
+                for leg in leg_solids(self.obj[pid], w[pid])]
+        if legs and self.body is not None:
+            pts = np.concatenate([_samples(leg) for leg in legs])
+            k = self.owner.index("_drummer")
+            gaps[k] = min(gaps[k], float(_sd_many(pts, *self.body).min()))
         short, blocker = 0.0, ""
         if len(gaps) and CLEARANCE - gaps.min() > 0:
             i = int(np.argmin(gaps))

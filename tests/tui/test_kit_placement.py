@@ -37,5 +37,5 @@ async def test_a_third_rack_tom_lands_beside_the_others(rock):
         await _add_child(pilot, app, clamp2, "rack-tom")
         assert app.doc.kit.ids() == old | {stand, tom, clamp, tom4, clamp2}
         assert app.message.startswith("no room for tom5 within its move limits")
-        assert "is in the way" in app.message
+        assert app.message.endswith(("is in the way", "out of reach of the seat"))
         assert app.query_one("#status").has_class("error")
