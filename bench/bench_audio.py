@@ -68,6 +68,32 @@ def bench_kernel() -> None:
           f"numpy mixer (files): {np_s * 1000:.0f} ms = {audio_s / np_s:.0f}x real time")
 
 
+def bench_live_block(buffer_ms: float = 30.0, seconds: float = 20.0) -> None:
+    """Each engine's cost per block of the live stream (the device's 30 ms buffer), on the
+    dense 32-voice song, against the block's duration: the numpy mixer must keep up
+    while the compiled kernel loads in the background (docs/decisions/0013)."""
+    kit = load_kit(ROOT / "kits" / "default.toml")
+    song = dense_song(kit, minutes=0.5)
+    bank = VoiceBank.from_kit(kit, song, 44100)
+    ev, _, _ = render_events(bank, Score.from_song(kit, song))
+    block = int(44100 * buffer_ms / 1000)
+    for engine in ("numpy", "numba"):
+        m = Mixer(bank, engine=engine)
+        if engine == "numba":
+            m.warm()
+        buf = np.zeros((block, 2), np.float32)
+        e, costs = 0, []
+        for a in range(0, int(44100 * seconds), block):
+            buf[:] = 0
+            t0 = time.perf_counter()
+            e = m.mix_into(buf, a, ev, e)
+            costs.append(time.perf_counter() - t0)
+        c = np.array(costs) * 1000
+        print(f"live stream, {engine} engine, {block}-frame blocks ({buffer_ms:g} ms), dense "
+              f"song: median {np.median(c):.2f} ms, 99th percentile {np.percentile(c, 99):.2f} "
+              f"ms, worst {c.max():.2f} ms (load average {os.getloadavg()[0]:.1f})")
+
+
 def long_demo(folder: Path, target_s: float = 180.0) -> Path:
     """The rock demo, its blocks repeated to about ``target_s`` seconds."""
     src = (ROOT / "songs" / "rock-beat.toml").read_text()
@@ -123,4 +149,5 @@ def bench_cli() -> None:
 
 if __name__ == "__main__":
     bench_kernel()
+    bench_live_block()
     bench_cli()

@@ -133,8 +133,11 @@ def start_time(tmp: Path, label: str, cache: str, numba_cache: str | None,
         pid = int(tmux(sock, "display-message", "-p", "#{pane_pid}").strip())
         grid = wait_for(lambda: "kick/pedal" in screen(sock), 120, step=0.02)
         t_grid = time.monotonic() - t0 if grid else float("nan")
-        ready = wait_for(lambda: "kick/pedal" in (sc := screen(sock))
-                         and "preparing the drummer" not in sc, 180, step=0.02)
+        # The progress line is shown from the grid's first paint until the performance is
+        # in (a warm start may have it before the line is ever drawn).
+        shown = wait_for(lambda: "preparing the drummer" in screen(sock), 3.0, step=0.02)
+        ready = not shown or wait_for(lambda: "preparing the drummer" not in screen(sock), 180,
+                                      step=0.02)
         t_drummer = time.monotonic() - t0 if ready else float("nan")
         time.sleep(2.0)
         rss = rss_mib(pid)
@@ -176,6 +179,8 @@ def main() -> int:
     start_bench()
     if args.starts_only:
         return 0
+    # The runs below start warm, as a user's second start: the song's performance cached.
+    subprocess.run([str(APP), "check-motion", str(SONG)], stdout=subprocess.DEVNULL, check=True)
     print(f"{'mode':<10} {'size':<7} {'KB/s':>7} {'fps':>5} {'CPU%':>5} {'RSS idle':>8} "
           f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15}")
     with tempfile.TemporaryDirectory() as tmp:

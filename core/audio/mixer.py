@@ -397,7 +397,9 @@ def load_kernel_in_background(bank: VoiceBank) -> None:
         except Exception:  # noqa: BLE001 - the numpy engine goes on mixing, just slower
             pass
 
-    threading.Thread(target=load, name="mixer-kernel", daemon=True).start()
+    # Not a daemon: a process that exits while numba is loading waits for it, rather than
+    # tearing the interpreter down under a thread inside LLVM (a crash at exit).
+    threading.Thread(target=load, name="mixer-kernel", daemon=False).start()
 
 
 class Mixer:
