@@ -3,9 +3,10 @@ best image protocol the terminal offers (``core.render.encode.detect``):
 
 - **half-blocks**: two pixels a cell; only the cells that changed since the last frame
   are repainted (the strips are diffed on the render thread);
-- **kitty**: the frame at up to the pane's pixel size, sent under one image id with a
-  virtual placement; the pane's cells hold Unicode placeholders naming that id, written
-  once (a resize or a mode switch deletes the image and writes them anew);
+- **kitty**: the frame at up to the pane's pixel size, sent under one image id, either with a
+  virtual placement (the pane's cells hold Unicode placeholders naming that id, written
+  once; a resize or a mode switch deletes the image and writes them anew) or, where the
+  terminal draws no placeholders, placed directly at the pane's corner;
 - **sixel**: the frame at the pane's pixel size written at the pane's corner; whenever
   Textual repaints the pane's cells (which erases a sixel) the last frame is written
   again.
@@ -75,6 +76,7 @@ class ViewPane(Widget):
         self.worker = None
         self.sink = None           # writes to the terminal; default: the app's driver
         self.image_id = 16 + os.getpid() % 216  # an 8-bit colour: survives 256-colour mode
+        self._direct_ids = (self.image_id, self.image_id + 256)  # direct kitty placements
         self._encoder = HalfBlockEncoder()
         self._keys = None
         self._cells = (0, 0)
@@ -159,12 +161,12 @@ class ViewPane(Widget):
         """The cells for the mode: placeholders (kitty), blanks (sixel), or none yet."""
         cols, rows = self._cells
         self._keys = None
-        if self.mode == "kitty":
+        if self.mode == "kitty" and self.setup.placeholders:
             style = Style(color=Color.from_ansi(self.image_id))
             lines = kitty.placeholder_lines(min(cols, kitty.MAX_CELLS), min(rows, kitty.MAX_CELLS))
             self.strips = [Strip([Segment(line, style)], min(cols, kitty.MAX_CELLS))
                            for line in lines]
-        elif self.mode == "sixel":
+        elif self.mode in ("sixel", "kitty"):  # the image lies over blank cells
             self.strips = [Strip.blank(cols)] * rows
         else:
             self.strips = []
@@ -179,8 +181,16 @@ class ViewPane(Widget):
         image = frame.image
         if self.mode == "kitty":
             wrap = kitty.tmux_passthrough if self.setup.passthrough else None
-            payload = kitty.frame(image, self.image_id, min(cols, kitty.MAX_CELLS),
-                                  min(rows, kitty.MAX_CELLS), wrap=wrap)
+            c, r = min(cols, kitty.MAX_CELLS), min(rows, kitty.MAX_CELLS)
+            if self.setup.placeholders:
+                payload = kitty.frame(image, self.image_id, c, r, wrap=wrap)
+            else:
+                # Two ids in turn: the new frame is placed over the old one before the old
+                # one is deleted, so the pane never shows the gap while a frame arrives.
+                new, old = self._direct_ids
+                self._direct_ids = (old, new)
+                payload = kitty.frame(image, new, c, r, wrap=wrap, placeholders=False) + \
+                    kitty.delete(old)
             self.post_message(FrameReady(t, None, payload, None, (cols, rows)))
         elif self.mode == "sixel":
             self.post_message(FrameReady(t, None, sixel.encode(image), None, (cols, rows)))
@@ -232,7 +242,8 @@ class ViewPane(Widget):
         payload = self._last_payload
         if payload is None or not self.screen.is_active or not self.display:
             return 0
-        if self.mode == "sixel":
+        if self.mode == "sixel" or (self.mode == "kitty" and not self.setup.placeholders):
+            # Drawn at the cursor: put it at the pane's corner, and back where Textual left it.
             region = self.content_region
             data = f"\x1b7\x1b[{region.y + 1};{region.x + 1}H{payload}\x1b8"
         else:
@@ -281,7 +292,8 @@ class ViewPane(Widget):
         self._reconfigure(self._cells_now())
 
     def _delete_image(self) -> None:
-        cmd = kitty.delete(self.image_id)
+        ids = sorted({self.image_id, *self._direct_ids}, key=lambda i: i == self.image_id)
+        cmd = "".join(kitty.delete(i) for i in ids)
         self._write(kitty.tmux_passthrough(cmd) if self.setup.passthrough else cmd)
 
     def request(self, t: float) -> None:

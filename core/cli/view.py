@@ -71,17 +71,23 @@ def halfblock_ansi(image: np.ndarray) -> str:
 class Screen:
     """Draws frames on this terminal in one protocol (pure but for ``write``)."""
 
-    def __init__(self, mode: str, write, passthrough: bool = False) -> None:
+    def __init__(self, mode: str, write, passthrough: bool = False,
+                 placeholders: bool = True) -> None:
         self.mode = mode
         self.write = write
         self.passthrough = passthrough
+        self.placeholders = placeholders
         self.image_id = 16 + os.getpid() % 216
+        self._ids = (self.image_id, self.image_id + 256)  # direct placements take turns
         self.cells = (0, 0)
         self._placed = False
 
+    def _delete_images(self) -> None:
+        self._kitty("".join(kitty.delete(i) for i in (self.image_id + 256, self.image_id)))
+
     def resize(self, cols: int, rows: int) -> None:
         if self.mode == "kitty" and self._placed:
-            self._kitty(kitty.delete(self.image_id))
+            self._delete_images()
         self.cells = (cols, rows)
         self._placed = False
         self.write("\x1b[2J")
@@ -95,6 +101,15 @@ class Screen:
         if self.mode == "kitty":
             c, r = min(cols, kitty.MAX_CELLS), min(rows, kitty.MAX_CELLS)
             wrap = kitty.tmux_passthrough if self.passthrough else None
+            if not self.placeholders:
+                # At the corner, with two ids in turn: the new frame covers the old one
+                # before the old one is deleted (no gap while a frame arrives).
+                new, old = self._ids
+                self._ids = (old, new)
+                self.write("\x1b[1;1H" + kitty.frame(image, new, c, r, wrap=wrap,
+                                                     placeholders=False) + kitty.delete(old))
+                self._placed = True
+                return
             self.write(kitty.frame(image, self.image_id, c, r, wrap=wrap))
             if not self._placed:  # the placeholders, once per size
                 lines = kitty.placeholder_lines(c, r)
@@ -114,7 +129,7 @@ class Screen:
 
     def close(self) -> None:
         if self.mode == "kitty" and self._placed:
-            self._kitty(kitty.delete(self.image_id))
+            self._delete_images()
 
 
 class Client:
@@ -174,8 +189,10 @@ def run(args: argparse.Namespace) -> int:
     from core.render.encode.detect import Graphics, detect
 
     found = detect(sys.stdin.fileno(), sys.stdout.fileno())
+    tmux = bool(os.environ.get("TMUX"))
     setup = found if args.graphics is None else Graphics(
-        args.graphics, found.cell, bool(os.environ.get("TMUX")))
+        args.graphics, found.cell, tmux, "chosen",
+        found.placeholders if found.mode == "kitty" else tmux)
     out = sys.stdout.fileno()
 
     def write(text: str) -> None:
@@ -184,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
             n = os.write(out, data)
             data = data[n:]
 
-    screen = Screen(setup.mode, write, setup.passthrough)
+    screen = Screen(setup.mode, write, setup.passthrough, setup.placeholders)
     client = Client()
     resized = [True]
     signal.signal(signal.SIGWINCH, lambda *_: resized.__setitem__(0, True))

@@ -30,6 +30,39 @@ def test_kitty():
     assert (g.mode, g.cell, g.passthrough) == ("kitty", (10, 21), False)
 
 
+def test_kitty_places_by_unicode_placeholders_from_0_28_else_directly():
+    assert _choice("kitty").placeholders
+    # Recorded here: Debian 12's kitty refuses U=1 ("invalid key character: 0x55") and
+    # showed a blank pane until frames were placed directly.
+    old = _choice("kitty-0.26.5")
+    assert (old.mode, old.cell, old.placeholders) == ("kitty", (9, 18), False)
+    assert "kitty(0.26.5)" in old.why and "direct placement" in old.why
+    assert parse_answers(RECORDED["kitty-0.26.5"]["answers"].encode("latin-1")).version \
+        == "kitty(0.26.5)"
+
+
+@pytest.mark.parametrize("version, drawn", [
+    ("kitty(0.28.0)", True), ("kitty(0.35.2)", True), ("kitty(1.0.0)", True),
+    ("kitty(0.27.1)", False), ("ghostty 1.1.3", True), ("WezTerm 20240203-110809-5046fc22",
+                                                         False),
+    ("Konsole 23.08.1", False), (None, False), ("", False)])
+def test_which_terminals_draw_placeholders(version, drawn):
+    from core.render.encode.kitty import placeholders_supported
+
+    assert placeholders_supported(version) is drawn
+    answers = Answers(True, (62,), (9, 18), None, version)
+    assert choose(answers, {"TERM": "xterm-kitty"}, (9, 18)).placeholders is drawn
+
+
+def test_tmux_passes_kitty_through_only_to_a_kitty_that_draws_placeholders():
+    new = _choice("tmux-passthrough", {"client_termname": "xterm-kitty",
+                                       "client_termtype": "kitty(0.35.2)"})
+    assert (new.mode, new.passthrough, new.placeholders) == ("kitty", True, True)
+    old = _choice("tmux-passthrough", {"client_termname": "xterm-kitty",
+                                       "client_termtype": "kitty(0.26.5)"})
+    assert old.mode == "halfblock" and "kitty(0.26.5)" in old.why
+
+
 def test_xterm_with_sixel():
     answers = parse_answers(RECORDED["xterm-vt340"]["answers"].encode("latin-1"))
     assert answers.sixel and not answers.kitty and answers.cell is None
@@ -65,6 +98,8 @@ def test_tmux_that_draws_sixel_itself():
 def test_answers_parse_in_any_order_with_noise():
     data = b"x\x1b[?62;4;22c\x1b[6;18;9t\x1b_Gi=31;OK\x1b\\"
     assert parse_answers(data) == Answers(True, (62, 4, 22), (9, 18), None)
+    data = b"\x1bP>|kitty(0.26.5)\x1b\\" + data
+    assert parse_answers(data).version == "kitty(0.26.5)"
 
 
 @pytest.mark.parametrize("reply", [b"\x1b[?63;1;2;4c", b""])

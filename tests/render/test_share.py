@@ -163,6 +163,19 @@ def test_viewer_screen_draws_each_protocol():
     assert len(images) == 2 and np.array_equal(images[-1][1], img)
     s.close()
     assert "a=d" in out[-1]
+    # A kitty without placeholders: at the corner, two ids in turn, the covered one deleted.
+    out.clear()
+    s = Screen("kitty", out.append, placeholders=False)
+    s.resize(12, 6)
+    for _ in range(3):
+        s.draw(img)
+    stream = "".join(out)
+    assert "\U0010EEEE" not in stream and stream.count("\x1b[1;1H\x1b_G") == 3
+    shown = [k for k, _ in kitty_images(stream)]
+    assert [k["i"] for k in shown] == [str(s.image_id), str(s.image_id + 256), str(s.image_id)]
+    assert all(k["p"] == "1" and k["C"] == "1" and "U" not in k for k in shown)
+    s.close()
+    assert out[-1].count("a=d") == 2
     text = halfblock_ansi(img)
     assert text.count("\u2580") == 12 * 5
     assert text.count("\x1b[38;2;250;10;10;48;2;250;10;10m") == 2  # one run a line

@@ -11,9 +11,9 @@ from tests.encode.decoders import kitty_commands, kitty_images, sixel_image
 from tests.tui.conftest import SIZE, make_app, wait_until
 
 
-def _app(rock, mode: str):
+def _app(rock, mode: str, placeholders: bool = True):
     app = make_app(*rock, graphics="halfblock")
-    app.graphics_setup = Graphics(mode, (8, 16))
+    app.graphics_setup = Graphics(mode, (8, 16), placeholders=placeholders)
     return app
 
 
@@ -76,6 +76,45 @@ async def test_kitty_frames_replace_each_other_and_are_deleted(rock):
         written.clear()
     deletes = [k for k, _ in kitty_commands("".join(written)) if k.get("a") == "d"]
     assert deletes and deletes[-1]["i"] == str(view.image_id)
+
+
+async def test_kitty_direct_placement_puts_each_frame_over_the_last_then_deletes_it(rock):
+    # For a kitty older than 0.28, WezTerm, Konsole: no Unicode placeholders.
+    app = _app(rock, "kitty", placeholders=False)
+    written: list[str] = []
+    async with app.run_test(size=SIZE) as pilot:
+        view = app.view
+        view.sink = written.append
+        await wait_until(pilot, lambda: view.frames >= 1 and app.performance is not None)
+        if view.worker.viewport is None or not view.worker.viewport.available:
+            return  # no OpenGL here: the schematic is text in every mode (tested elsewhere)
+        view.budget.max_fps = 1000.0
+        written.clear()
+        await _frames(pilot, view, 4)
+        stream = "".join(written)
+        region = view.content_region
+        corner = f"\x1b7\x1b[{region.y + 1};{region.x + 1}H\x1b_G"
+        assert stream.count(corner) >= 4  # every frame drawn at the pane's corner
+        commands = [k for k, _ in kitty_commands(stream) if "a" in k]
+        shown = [k for k in commands if k["a"] == "T"]
+        assert len(shown) >= 4
+        assert all(k["p"] == "1" and k["C"] == "1" and "U" not in k for k in shown)
+        # Two ids in turn; each new frame is followed by the delete of the one it covers,
+        # so at most one frame is kept and the pane never shows a gap.
+        for before, after in zip(shown, shown[1:]):
+            assert before["i"] != after["i"]
+        for n, k in enumerate(commands):
+            if k["a"] == "T" and n + 1 < len(commands):
+                assert commands[n + 1] == {"a": "d", "d": "I", "i": next(
+                    i for i in {str(view.image_id), str(view.image_id + 256)} if i != k["i"]),
+                    "q": "2"}
+        images = kitty_images(stream)
+        assert images[-1][1].std() > 5  # a picture, not a blank
+        # The cells under the image are blank (no placeholder characters).
+        assert "".join(seg.text for seg in view.render_line(3)).strip() == ""
+        written.clear()
+    deletes = {k["i"] for k, _ in kitty_commands("".join(written)) if k.get("a") == "d"}
+    assert deletes == {str(view.image_id), str(view.image_id + 256)}  # nothing left at exit
 
 
 async def test_sixel_frames_at_the_pane_corner_and_after_repaints(rock):

@@ -3,8 +3,9 @@ terminal), with a short timeout.
 
 The questions, in one write: the kitty graphics query (``a=q`` of a 1x1 image: a kitty
 graphics terminal answers ``ESC _ G i=31;OK ESC \\``), the cell size in pixels
-(``CSI 16 t`` -> ``CSI 6 ; height ; width t``), the text area in pixels (``CSI 14 t``)
-and last the primary device attributes (``CSI c``), which every terminal answers, so
+(``CSI 16 t`` -> ``CSI 6 ; height ; width t``), the text area in pixels (``CSI 14 t``),
+the terminal's name and version (XTVERSION, ``CSI > 0 q`` -> ``DCS > | name ST``: whether
+kitty images may use Unicode placeholders) and last the primary device attributes (``CSI c``), which every terminal answers, so
 its answer ends the wait; a ``4`` among its parameters means sixel.
 
 Inside tmux the terminal outside is not asked (tmux answers for itself and does not hand
@@ -26,13 +27,14 @@ from dataclasses import dataclass
 from core.render.encode import kitty
 
 MODES = ("kitty", "sixel", "halfblock", "none")
-QUERY = kitty.query(31) + "\x1b[16t\x1b[14t\x1b[c"
+QUERY = kitty.query(31) + "\x1b[16t\x1b[14t\x1b[>0q\x1b[c"
 DEFAULT_CELL = (10, 20)  # a VT340's cell, when the terminal does not say
 
 _KITTY_OK = re.compile(rb"\x1b_Gi=31;OK\x1b\\")
 _CELL = re.compile(rb"\x1b\[6;(\d+);(\d+)t")
 _AREA = re.compile(rb"\x1b\[4;(\d+);(\d+)t")
 _DA1 = re.compile(rb"\x1b\[\?([\d;]*)c")
+_VERSION = re.compile(rb"\x1bP>\|([\x20-\x7e]{0,80})\x1b\\")
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,7 @@ class Answers:
     da1: tuple[int, ...] | None = None
     cell: tuple[int, int] | None = None    # (width, height) px of one cell
     area: tuple[int, int] | None = None    # (width, height) px of the text area
+    version: str | None = None             # XTVERSION's answer, e.g. "kitty(0.26.5)"
 
     @property
     def sixel(self) -> bool:
@@ -50,12 +53,14 @@ class Answers:
 @dataclass(frozen=True)
 class Graphics:
     """The choice: ``mode``; ``passthrough`` wraps image commands for tmux; ``cell`` is
-    the pixel size of a cell; ``why`` says how it was chosen (shown in the status line)."""
+    the pixel size of a cell; ``why`` says how it was chosen (shown in the status line);
+    ``placeholders``: kitty images placed by Unicode placeholders (else directly)."""
 
     mode: str
     cell: tuple[int, int] = DEFAULT_CELL
     passthrough: bool = False
     why: str = ""
+    placeholders: bool = True
 
 
 def parse_answers(data: bytes) -> Answers:
@@ -68,7 +73,8 @@ def parse_answers(data: bytes) -> Answers:
         area = (w, h) if w > 0 and h > 0 else None
     if m := _DA1.search(data):
         da1 = tuple(int(p) for p in m.group(1).split(b";") if p)
-    return Answers(bool(_KITTY_OK.search(data)), da1, cell, area)
+    version = m.group(1).decode("ascii") if (m := _VERSION.search(data)) else None
+    return Answers(bool(_KITTY_OK.search(data)), da1, cell, area, version)
 
 
 def cell_size(answers: Answers, cols: int = 0, rows: int = 0,
@@ -92,17 +98,27 @@ def choose(answers: Answers | None, env: dict[str, str], cell: tuple[int, int] =
         passthrough = info.get("allow-passthrough", "off") in ("on", "all")
         outer = info.get("client_termname", "")
         features = info.get("client_termfeatures", "").split(",")
-        if passthrough and ("kitty" in outer or "ghostty" in outer):
+        termtype = info.get("client_termtype", "")  # XTVERSION's answer (tmux 3.3+)
+        if passthrough and ("kitty" in outer or "ghostty" in outer) and (
+                not termtype or kitty.placeholders_supported(termtype)):
+            # Only Unicode placeholders keep an image in its pane through tmux.
             return Graphics("kitty", cell, True, f"tmux passthrough to {outer}")
         if "sixel" in features or (answers is not None and answers.sixel):
             return Graphics("sixel", cell, False, "tmux draws sixel")
         why = ("tmux: allow-passthrough is off" if not passthrough else
+               f"tmux: {termtype} draws no Unicode placeholders (kitty 0.28 does)"
+               if ("kitty" in outer or "ghostty" in outer) else
                f"tmux: {outer or 'the outer terminal'} has no image protocol tmux can pass")
         return Graphics("halfblock", cell, False, why)
     if answers is None:
         return Graphics("halfblock", cell, False, "the terminal did not answer")
     if answers.kitty:
-        return Graphics("kitty", cell, False, "the terminal answers the kitty graphics query")
+        if kitty.placeholders_supported(answers.version):
+            return Graphics("kitty", cell, False,
+                            "the terminal answers the kitty graphics query")
+        return Graphics("kitty", cell, False, "the terminal answers the kitty graphics query; "
+                        f"{answers.version or 'it does not say its version'}: direct "
+                        "placement", placeholders=False)
     if answers.sixel:
         return Graphics("sixel", cell, False, "the terminal reports sixel")
     return Graphics("halfblock", cell, False, "no image protocol offered")
@@ -116,10 +132,11 @@ def tmux_info(run=subprocess.run) -> dict[str, str]:
                 capture_output=True, text=True, timeout=1)
         out["allow-passthrough"] = r.stdout.strip() or "off"
         r = run(["tmux", "display-message", "-p",
-                 "#{client_termname}\t#{client_termfeatures}"],
+                 "#{client_termname}\t#{client_termfeatures}\t#{client_termtype}"],
                 capture_output=True, text=True, timeout=1)
-        name, _, features = r.stdout.strip().partition("\t")
+        name, features, termtype = (r.stdout.rstrip("\n").split("\t") + ["", ""])[:3]
         out["client_termname"], out["client_termfeatures"] = name, features
+        out["client_termtype"] = termtype
     except (OSError, subprocess.SubprocessError):
         pass
     return out

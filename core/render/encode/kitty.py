@@ -1,10 +1,16 @@
-"""The kitty graphics protocol (kitty, Ghostty; WezTerm and Konsole without the Unicode
-placeholders): a frame is sent as zlib-compressed RGB under one image id with a virtual
-placement (``U=1``), and the cells of the view pane hold placeholder characters
-(U+10EEEE) naming that id in their foreground colour. Sending the next frame under the
-same id replaces the image (and its placement) in place: frames are never stacked, and
-the placeholders, written once, are not re-sent per frame. Inside tmux the same commands
-travel in passthrough wrappers and the placeholders are ordinary text to tmux.
+"""The kitty graphics protocol: a frame is sent as zlib-compressed RGB under one image id,
+placed in one of two ways:
+
+- **Unicode placeholders** (kitty 0.28 and later, Ghostty): a virtual placement (``U=1``)
+  and the cells of the view pane hold placeholder characters (U+10EEEE) naming that id in
+  their foreground colour, written once, not per frame. Inside tmux the same commands
+  travel in passthrough wrappers and the placeholders are ordinary text to tmux.
+- **a direct placement** (older kitty such as Debian 12's 0.26, WezTerm, Konsole, which
+  answer the protocol's query but refuse or ignore ``U=1``): placement id 1 at the cursor,
+  which the caller puts at the pane's corner, ``C=1`` so the cursor stays where it was.
+
+Either way the next frame under the same id replaces the image in place: frames are never
+stacked.
 
 Facts from the protocol's documentation
 (https://sw.kovidgoyal.net/kitty/graphics-protocol/): APC ``ESC _ G keys ; base64 ESC \\``,
@@ -15,6 +21,7 @@ row/column diacritics of ``rowcolumn-diacritics.txt`` (below, as ranges).
 from __future__ import annotations
 
 import base64
+import re
 import zlib
 
 import numpy as np
@@ -59,14 +66,16 @@ def command(keys: str, payload: str = "") -> str:
 
 
 def frame(image: np.ndarray, image_id: int, cols: int, rows: int, level: int = 1,
-          wrap=None) -> str:
-    """Transmit ``image`` under ``image_id`` and place it virtually over ``cols`` x
-    ``rows`` cells (the terminal scales it). Replaces any earlier frame of that id.
-    ``wrap`` (e.g. ``tmux_passthrough``) is applied to each command."""
+          wrap=None, placeholders: bool = True) -> str:
+    """Transmit ``image`` under ``image_id`` and place it over ``cols`` x ``rows`` cells
+    (the terminal scales it): virtually for placeholders, else at the cursor. Replaces any
+    earlier frame of that id. ``wrap`` (e.g. ``tmux_passthrough``) is applied to each
+    command."""
     h, w = image.shape[:2]
     data = zlib.compress(np.ascontiguousarray(image[..., :3], dtype=np.uint8).tobytes(), level)
     b64 = base64.standard_b64encode(data).decode("ascii")
-    keys = f"a=T,U=1,i={image_id},f=24,s={w},v={h},c={cols},r={rows},o=z,q=2"
+    place = "U=1" if placeholders else "p=1,C=1"
+    keys = f"a=T,{place},i={image_id},f=24,s={w},v={h},c={cols},r={rows},o=z,q=2"
     parts = [b64[i:i + CHUNK] for i in range(0, len(b64), CHUNK)] or [""]
     out = []
     for n, part in enumerate(parts):
@@ -74,6 +83,20 @@ def frame(image: np.ndarray, image_id: int, cols: int, rows: int, level: int = 1
         cmd = command(f"{keys},m={more}" if n == 0 else f"m={more}", part)
         out.append(wrap(cmd) if wrap else cmd)
     return "".join(out)
+
+
+def placeholders_supported(version: str | None) -> bool:
+    """Whether the terminal that answered XTVERSION with ``version`` draws Unicode
+    placeholders: kitty from 0.28 (its changelog), Ghostty. Anything else that speaks the
+    protocol (WezTerm, Konsole, an older kitty, a terminal that does not say) gets direct
+    placements, which every implementation draws."""
+    if not version:
+        return False
+    v = version.strip().lower()
+    if v.startswith("ghostty"):
+        return True
+    m = re.match(r"kitty\((\d+)\.(\d+)", v)
+    return bool(m) and (int(m.group(1)), int(m.group(2))) >= (0, 28)
 
 
 def delete(image_id: int) -> str:
