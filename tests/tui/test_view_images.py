@@ -4,6 +4,7 @@ pane's corner and again after Textual repaints the pane; half-blocks repaint onl
 changed. What the pane writes is captured and decoded back to pixels."""
 from __future__ import annotations
 
+import itertools
 import numpy as np
 
 from core.render.encode.detect import Graphics
@@ -101,7 +102,7 @@ async def test_kitty_direct_placement_puts_each_frame_over_the_last_then_deletes
         assert all(k["p"] == "1" and k["C"] == "1" and "U" not in k for k in shown)
         # Two ids in turn; each new frame is followed by the delete of the one it covers,
         # so at most one frame is kept and the pane never shows a gap.
-        for before, after in zip(shown, shown[1:]):
+        for before, after in itertools.pairwise(shown):
             assert before["i"] != after["i"]
         for n, k in enumerate(commands):
             if k["a"] == "T" and n + 1 < len(commands):
