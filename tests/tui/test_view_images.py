@@ -5,6 +5,7 @@ changed. What the pane writes is captured and decoded back to pixels."""
 from __future__ import annotations
 
 import itertools
+
 import numpy as np
 
 from core.render.encode.detect import Graphics
