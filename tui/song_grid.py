@@ -171,6 +171,7 @@ class SongGrid(Widget, can_focus=True):
         self._strips: list[Strip] = []
         self._rows: list[int] = []  # the first strip of each line
         self._cell_rows: set[int] = set()  # the strips that carry the playhead
+        self._shown_playhead_x: int | None = None  # where the last paint laid it
         self._strips_key: tuple | None = None
         self._strip_cache: dict[tuple, list[Strip]] = {}
         self._playhead_only = False
@@ -826,6 +827,14 @@ class SongGrid(Widget, can_focus=True):
             if span is not None:
                 x0, x1 = span
                 keep.append(Region(x0 + dx, y + dy, x1 - x0, 1))
+        # The playhead is laid over the strips, not drawn in the lines: the column it was
+        # painted on and the one it is on now (the next block's) are repainted too, or the
+        # old one stays lit where the blocks do not differ.
+        cells = self._cell_lines
+        if cells:
+            top, bottom = cells[0][0], cells[-1][0]
+            for x in {self._shown_playhead_x, self._playhead_x(self.play_at)} - {None}:
+                keep.append(Region(x + dx, top + dy, 1, bottom - top + 1))
         return keep
 
     # ---- the playhead, drawn over the cached lines ---------------------------------------
@@ -879,7 +888,10 @@ class SongGrid(Widget, can_focus=True):
         except IndexError:
             return Strip.blank(self.size.width, self.visual_style.rich_style)
         x = self._playhead_x(self.play_at)
-        if x is None or y not in self._cell_rows:
+        if y not in self._cell_rows:
+            return line
+        self._shown_playhead_x = x
+        if x is None:
             return line
         return grid_render.with_playhead(line, x)
 

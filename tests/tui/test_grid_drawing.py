@@ -219,6 +219,12 @@ async def test_a_key_repaints_only_the_cells_it_changes(rock):
         cells = {(x, y) for x, y in written.cells() if y != status_y}
         playhead = 2 * len(grid._cell_lines)  # the cells it left and those it is on
         assert 0 < len(cells) <= differ + playhead < 200, (len(cells), differ)
+        # The column it left (the last step) is repainted even where the blocks agree:
+        # it stayed lit (seen in tmux: a green last column after the song had stopped).
+        gx, _ = _grid_origin(app)
+        left_x = gx + old.x0 + old.step_columns[31]
+        rows_lit = {y for x, y in cells if x == left_x}
+        assert len(rows_lit) >= len(grid._cell_lines), (left_x, sorted(cells))
 
 
 async def test_playing_with_graphics_none_repaints_only_the_playhead(rock):
