@@ -16,16 +16,18 @@ ls /usr/lib/*/dri/swrast_dri.so /usr/lib/*/dri/kms_swrast_dri.so >/dev/null 2>&1
 h2=""
 [ -f /usr/share/hydrogen/data/drumkits/GMRockKit/drumkit.xml ] || h2="$h2 hydrogen-data"
 command -v h2cli >/dev/null 2>&1 || h2="$h2 hydrogen"
+# Xvfb: a virtual display for the native-window viewer's test (drumtutor view --window).
+command -v Xvfb >/dev/null 2>&1 || h2="$h2 xvfb"
 h2_stamp="${TMPDIR:-/tmp}/.drumtutor-hydrogen-tried"
 if [ -n "$h2" ] && [ ! -e "$h2_stamp" ] && [ "$(id -u)" = "0" ] \
         && command -v apt-get >/dev/null 2>&1; then
     touch "$h2_stamp" 2>/dev/null
-    echo "installing Debian packages:$h2 (Hydrogen kits and songs for the import tests)"
+    echo "installing Debian packages:$h2 (Hydrogen kits and songs for the import tests, a virtual display)"
     export DEBIAN_FRONTEND=noninteractive
     { apt-get install -y -qq --no-install-recommends $h2 >/dev/null 2>&1 \
       || { apt-get update -qq >/dev/null 2>&1 \
            && apt-get install -y -qq --no-install-recommends $h2 >/dev/null 2>&1; }; } \
-        || echo "note: could not install$h2 (offline?); the Hydrogen tests will skip" >&2
+        || echo "note: could not install$h2 (offline?); the tests that need them will skip" >&2
 fi
 [ -z "$missing" ] && exit 0
 if [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null 2>&1; then

@@ -31,9 +31,13 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "view", help="the running app's 3D view in this terminal (a second window)",
         description="Attach to the running drumtutor app and show its 3D view at this "
-                    "terminal's size. Keys: arrows orbit, + - zoom, v camera, q quit.")
+                    "terminal's size (or in a native window: --window). Keys: arrows "
+                    "orbit, + - zoom, v camera, q quit.")
     p.add_argument("--graphics", choices=["kitty", "sixel", "halfblock"], default=None,
                    help="how to draw (default: the best this terminal answers it offers)")
+    p.add_argument("--window", action="store_true",
+                   help="a native window instead of this terminal (needs a graphical "
+                        "display: $DISPLAY)")
     p.set_defaults(func=run)
 
 
@@ -180,6 +184,12 @@ class Client:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.window:
+        if args.graphics:
+            raise DrumtutorError("--graphics is for a terminal: a --window draws its own")
+        from core.cli.view_window import run_window
+
+        return run_window()
     import termios
     import tty
 
