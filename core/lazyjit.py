@@ -51,11 +51,13 @@ def njit(func=None, **options):
     def wrap(f):
         k = LazyKernel(f, options)
         with _LOCK:
-            if _LOADED:  # numba is in already: compile this one now, like numba would
+            if _LOADED:
+                # numba is in already: the dispatcher itself, as numba's njit returns it
+                # (the module's global is only bound after this returns, so replacing it
+                # "everywhere" now would miss it, and kernels calling it would not type).
                 _compile(k)
-                _replace_everywhere({id(k): k})
-            else:
-                _PENDING.append(k)
+                return k.real
+            _PENDING.append(k)
         return k
 
     return wrap(func) if func is not None else wrap
