@@ -29,7 +29,7 @@ def test_a_burst_of_job_makers_makes_one_job_on_the_worker(rock):
     try:
         for rev in range(5):
             d.submit(maker(rev))
-        assert done.wait(10)
+        assert done.wait(120)  # a cold numba cache compiles the planner first
         assert made == [(4, "derive")]
         assert got == [4]
     finally:
@@ -55,7 +55,7 @@ def test_a_job_that_cannot_be_made_is_reported_and_the_thread_lives_on(rock):
             time.sleep(0.02)
         assert [str(e) for e in errors] == ["no copy"]
         d.submit(Job(7, *rock))  # the next one works
-        assert done.wait(10)
+        assert done.wait(120)  # a cold numba cache compiles the planner first
         assert got == [7]
     finally:
         d.stop()
