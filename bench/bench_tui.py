@@ -69,7 +69,7 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
     stats = tmp / f"stats-{mode}-{cols}.json"
     out = tmp / f"pipe-{mode}-{cols}.bin"
     env = (f"DRUMTUTOR_AUDIO=null COLORTERM=truecolor DRUMTUTOR_VIEW_STATS={stats} "
-           f"TERM=tmux-256color")
+           f"TERM=tmux-256color DRUMTUTOR_CACHE={os.environ.get('DRUMTUTOR_CACHE', '')}")
     cmd = f"exec env {env} {APP} {SONG} --graphics {mode}"
     t0 = time.monotonic()
     tmux(sock, "new-session", "-d", "-x", str(cols), "-y", str(rows), cmd)
@@ -179,11 +179,14 @@ def main() -> int:
     start_bench()
     if args.starts_only:
         return 0
-    # The runs below start warm, as a user's second start: the song's performance cached.
-    subprocess.run([str(APP), "check-motion", str(SONG)], stdout=subprocess.DEVNULL, check=True)
     print(f"{'mode':<10} {'size':<7} {'KB/s':>7} {'fps':>5} {'CPU%':>5} {'RSS idle':>8} "
           f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15}")
     with tempfile.TemporaryDirectory() as tmp:
+        # Every run starts warm, as a user's second start: the song's performance cached
+        # (by one start of the app, whose kit and song are the cache's key).
+        cache = Path(tmp) / "cache"
+        start_time(Path(tmp), "warmup", str(cache), None)
+        os.environ["DRUMTUTOR_CACHE"] = str(cache)
         for size in args.sizes.split(","):
             cols, rows = (int(v) for v in size.split("x"))
             for mode in args.modes.split(","):

@@ -179,7 +179,8 @@ _NUMPY_OK = {
     ("numpy.core.numeric", "_frombuffer"),
     ("builtins", "set"), ("builtins", "frozenset"), ("builtins", "complex"),
     ("builtins", "slice"), ("collections", "OrderedDict"), ("copyreg", "_reconstructor"),
-    ("builtins", "object"),
+    ("builtins", "object"), ("pathlib", "PosixPath"), ("pathlib", "PurePosixPath"),
+    ("pathlib", "WindowsPath"), ("pathlib", "PureWindowsPath"),
 }
 
 

@@ -10,7 +10,8 @@ performance read back is the one that would be built, array for array
 (tests/motion/test_cached.py).
 
 Only the default drummer and figures read from a file (hashed by the file's bytes) are
-cached; anything ``diskcache`` cannot hash is simply built.
+cached; anything ``diskcache`` cannot hash is simply built. The default drummer itself
+(parsed from its VRML files) is kept too (``default_figure``).
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from core.song.model import Song
 
 PERFORMANCE = "performance"
 REACH = "reach"
+FIGURE = "figure"
 
 
 def _figure_key(figure) -> str | None:
@@ -101,3 +103,24 @@ def reach_table(kit: Kit, figure, geometry_key: tuple, compute):
     if key is not None:
         diskcache.store(REACH, key, dict(table))
     return table
+
+
+def default_figure(build):
+    """The default drummer (``core.motion.figure.default_figure``): ``build()`` parses its
+    VRML files and fits its skeleton (~0.1 s); read back, keyed by those files' bytes."""
+    from core.hanim import drummer
+    from core.motion.figure import Figure
+
+    root = Path(drummer.__file__).resolve().parent
+    try:
+        files = [(p.relative_to(root).as_posix(), p.read_bytes()) for p in sorted(root.rglob("*"))
+                 if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".py"]
+        key = diskcache.content_hash(diskcache.fingerprint(), files)
+    except OSError:
+        return build()
+    fig = diskcache.load(FIGURE, key)
+    if isinstance(fig, Figure) and fig.is_default:
+        return fig
+    fig = build()
+    diskcache.store(FIGURE, key, fig)
+    return fig

@@ -75,6 +75,12 @@ class Figure:
 
 @lru_cache(maxsize=1)
 def default_figure() -> Figure:
+    from core.motion import cached
+
+    return cached.default_figure(_build_default_figure)  # read back: no VRML parse
+
+
+def _build_default_figure() -> Figure:
     from core.hanim.drummer import load_default_drummer
 
     h = load_default_drummer()

@@ -204,3 +204,17 @@ def test_a_figure_from_a_file_is_cached_by_its_content(cache, monkeypatch):
     again = cached.performance(kit, song, figure=figure)
     assert again.rig.figure is figure
     _assert_same(built, again)
+
+
+def test_the_default_drummer_read_back_equals_the_parsed_one(cache):
+    from core.motion import figure as F
+
+    built = F._build_default_figure()
+    first = cached.default_figure(F._build_default_figure)  # parses and stores
+    assert len(_entries(cache, cached.FIGURE)) == 1
+    again = cached.default_figure(lambda: pytest.fail("parsed although cached"))
+    for f in (first, again):
+        # The whole object graph (joints, segments, meshes, sites, the skeleton).
+        assert pickle.dumps(f) == pickle.dumps(built)
+        for name in ("parent", "offset", "llimit", "ulimit", "stiffness"):
+            assert np.array_equal(getattr(f.skel, name), getattr(built.skel, name))
