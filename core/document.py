@@ -474,9 +474,11 @@ class SetMeter(Command):
         if (meter.numerator, meter.denominator) not in SUPPORTED_METERS:
             raise EditRefused(f"{meter} is not supported")
         song = doc.song
-        if not meter.allows_offsets and any(n.offset for b in song.blocks for n in b.notes.values()):
+        # Blocks with a meter of their own keep it; the others follow the song's.
+        follow = [(i, b) for i, b in enumerate(song.blocks) if b.meter is None]
+        if not meter.allows_offsets and any(n.offset for _, b in follow for n in b.notes.values()):
             raise EditRefused(f"{meter} has no triplet offsets: remove them first")
-        for i, b in enumerate(song.blocks):
+        for i, b in follow:
             if b.length > meter.bar_steps:
                 if any(s >= meter.bar_steps for (_, s) in b.notes):
                     raise EditRefused(f"block {i + 1} has notes past a bar of {meter}")
@@ -487,20 +489,112 @@ class SetMeter(Command):
         return f"meter {meter}"
 
 
+def _check_meter(meter: Meter) -> None:
+    if (meter.numerator, meter.denominator) not in SUPPORTED_METERS:
+        supported = ", ".join(f"{a}/{b}" for a, b in SUPPORTED_METERS)
+        raise EditRefused(f"{meter} is not supported (use {supported})")
+
+
+def _check_tempo(tempo: float) -> None:
+    lo, hi = TEMPO_RANGE
+    if not (math.isfinite(tempo) and lo <= tempo <= hi):
+        raise EditRefused(f"tempo must be {lo:g}..{hi:g} BPM")
+
+
 @dataclass
 class AddBlock(Command):
+    """A new empty block before ``index``, a bar of its meter long unless ``length``;
+    ``meter``/``tempo``: its own (None: the song's), so a section goes on in its meter."""
+
     index: int  # insert before this index (len = append)
     length: int | None = None
+    meter: Meter | None = None
+    tempo: float | None = None
     label = "add block"
 
     def run(self, doc):
-        n = self.length or doc.song.meter.bar_steps
-        if not 1 <= n <= doc.song.meter.bar_steps:
-            raise EditRefused(f"a block is 1..{doc.song.meter.bar_steps} steps (one bar) long")
+        if self.meter is not None:
+            _check_meter(self.meter)
+        if self.tempo is not None:
+            _check_tempo(self.tempo)
+        bar = (self.meter or doc.song.meter).bar_steps
+        n = self.length or bar
+        if not 1 <= n <= bar:
+            raise EditRefused(f"a block is 1..{bar} steps (one bar) long")
         if not 0 <= self.index <= len(doc.song.blocks):
             raise EditRefused("no such place for a block")
-        doc.song.blocks.insert(self.index, Block(length=n))
+        doc.song.blocks.insert(self.index, Block(length=n, meter=self.meter,
+                                                 tempo=None if self.tempo is None
+                                                 else float(self.tempo)))
         return f"added block {self.index + 1}"
+
+
+@dataclass
+class SetBlockMeter(Command):
+    """Block ``index`` in ``meter`` (None: the song's again). A block a whole bar long
+    stays a whole bar; a longer one than the new bar is cut only where it has no notes."""
+
+    index: int
+    meter: Meter | None
+    label = "set block meter"
+
+    def run(self, doc):
+        b = _block(doc, self.index)
+        song = doc.song
+        meter = self.meter or song.meter
+        if self.meter is not None:
+            _check_meter(self.meter)
+        if not meter.allows_offsets and any(n.offset for n in b.notes.values()):
+            raise EditRefused(f"{meter} has no triplet offsets: remove block {self.index + 1}'s "
+                              f"first")
+        bar = meter.bar_steps
+        if b.length > bar and any(s >= bar for (_, s) in b.notes):
+            raise EditRefused(f"block {self.index + 1} has notes past a bar of {meter}")
+        if b.length > bar or b.length == song.meter_of(self.index).bar_steps:
+            b.length = bar
+        b.meter = self.meter
+        own = "" if self.meter is not None else " (the song's)"
+        return f"block {self.index + 1}: meter {meter}{own}"
+
+
+KEEP = "keep"  # SetBlock: leave this setting as it is
+
+
+@dataclass
+class SetBlock(Command):
+    """Block ``index``'s meter and tempo in one edit (one undo step): each a value, None
+    (the song's again) or ``KEEP``."""
+
+    index: int
+    meter: Meter | None | str = KEEP
+    tempo: float | None | str = KEEP
+    label = "block meter / tempo"
+
+    def run(self, doc):
+        said = []
+        if self.meter != KEEP:
+            said.append(SetBlockMeter(self.index, self.meter).run(doc))
+        if self.tempo != KEEP:
+            said.append(SetBlockTempo(self.index, self.tempo).run(doc))
+        return "; ".join(said) or f"block {self.index + 1} unchanged"
+
+
+@dataclass
+class SetBlockTempo(Command):
+    """Block ``index`` at ``tempo`` quarter-note BPM (None: the song's again)."""
+
+    index: int
+    tempo: float | None
+    label = "set block tempo"
+
+    def run(self, doc):
+        b = _block(doc, self.index)
+        if self.tempo is not None:
+            _check_tempo(float(self.tempo))
+        b.tempo = None if self.tempo is None else float(self.tempo)
+        if self.tempo is None:
+            return f"block {self.index + 1}: the song's tempo ({doc.song.tempo:g} BPM)"
+        return f"block {self.index + 1}: tempo {self.tempo:g} BPM"
 
 
 @dataclass
@@ -571,8 +665,9 @@ class ResizeBlock(Command):
 
     def run(self, doc):
         b = _block(doc, self.index)
-        if not 1 <= self.length <= doc.song.meter.bar_steps:
-            raise EditRefused(f"a block is 1..{doc.song.meter.bar_steps} steps (one bar) long")
+        bar = doc.song.meter_of(self.index).bar_steps
+        if not 1 <= self.length <= bar:
+            raise EditRefused(f"a block is 1..{bar} steps (one bar) long")
         cut = [(h, s) for (h, s) in b.notes if s >= self.length]
         for k in cut:
             del b.notes[k]

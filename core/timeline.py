@@ -2,8 +2,10 @@
 time. Live playback, offline render, snapshots, video and tests all read the same strokes,
 so sound and picture cannot disagree about when a stroke lands.
 
-Time is counted in ticks (a third of a 1/32 step, SPEC §4) and converted to seconds once:
-``time = tick × 60 / (tempo × 24)``.
+Time is counted in ticks (a third of a 1/32 step, SPEC §4) and converted to seconds once,
+by the song's tempo map (``core.tempomap``): ``time = tick × 60 / (tempo × 24)`` inside
+each block, at that block's tempo. Each stroke carries its place in its block's meter
+(``accent``), so the planner and the metronome follow each block's own meter.
 """
 from __future__ import annotations
 
@@ -14,13 +16,16 @@ from core.kit.model import Kit
 from core.song.model import (
     GRACE_LEADS,
     GRACE_VELOCITY,
-    STEPS_PER_QUARTER,
     TICKS_PER_STEP,
     Note,
     Song,
 )
-
-TICKS_PER_QUARTER = STEPS_PER_QUARTER * TICKS_PER_STEP  # 24
+from core.tempomap import (  # noqa: F401 (TICKS_PER_QUARTER, tick_seconds: re-exported)
+    TICKS_PER_QUARTER,
+    TempoMap,
+    played_tempos,
+    tick_seconds,
+)
 
 
 @dataclass(frozen=True)
@@ -38,13 +43,15 @@ class Stroke:
     set_hand: str | None = None  # "RH" / "LH" when the user set the note's hand
     grace: int = 0  # 0: a note of the grid; 1, 2: its grace notes, counted back from it
     hihat: str | None = None  # "open" / "half" / "closed" when the note says so
+    accent: int = 0  # in its block's meter: 2 on the bar's first step, 1 on a beat, else 0
+    # The beat it falls in, by its block's meter: its first tick (absolute, as ``tick``)
+    # and its length in ticks (0: unknown). In 7/8 (2+2+3) beats differ in length.
+    beat_tick: int = 0
+    beat_ticks: int = 0
 
     def to_json(self) -> dict:
         return asdict(self)
 
-
-def tick_seconds(tempo: float) -> float:
-    return 60.0 / (tempo * TICKS_PER_QUARTER)
 
 
 def block_order(song: Song, block: int | None = None, loops: int = 1) -> list[int]:
@@ -60,29 +67,34 @@ def block_order(song: Song, block: int | None = None, loops: int = 1) -> list[in
 def strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None = None,
             loops: int = 1) -> list[Stroke]:
     """Every stroke, in time order (ties by hitpoint id). ``tempo`` overrides the song's
-    (slow-down for practice); ``block``/``loops`` play one block repeatedly. A flam or drag
-    adds its grace strokes a fixed time before the main note (same tick, earlier ``time``)."""
-    tempo = float(tempo or song.tempo)
-    ts = tick_seconds(tempo)
+    (slow-down for practice: the song's tempo, every block's own tempo scaled by the same
+    ratio, see ``core.tempomap``); ``block``/``loops`` play one block repeatedly. A flam or
+    drag adds its grace strokes a fixed time before the main note (same tick, earlier
+    ``time``)."""
     refs = {r.id: r for r in kit.hitpoints()}
     out: list[Stroke] = []
     start = 0
     order = block_order(song, block, loops)
+    tmap = TempoMap.of_song(song, tempo, order)
     # Refused before any work: a long loop of a big song would take minutes and gigabytes.
     limits.check_count(sum(len(song.blocks[bi].notes) for bi in order), limits.MAX_STROKES,
                        "strokes to play", where="loops")
-    limits.check_seconds(sum(song.blocks[bi].length for bi in order) * TICKS_PER_STEP * ts,
-                         limits.MAX_PLAY_SECONDS, "the performance", where="loops")
+    limits.check_seconds(tmap.length_s, limits.MAX_PLAY_SECONDS, "the performance",
+                         where="loops")
     for bi in order:
         b = song.blocks[bi]
+        meter = song.meter_of(bi)
         for (hid, step), note in b.notes.items():
             ref = refs.get(hid)
             if ref is None:  # rows are synced with the kit; a stale note makes no sound
                 continue
             tick = (start + step) * TICKS_PER_STEP + note.offset
-            main = Stroke(tick * ts, hid, ref.part.role, None, note.velocity,
+            b0, blen = meter.beat_span(step)
+            main = Stroke(tmap.seconds(tick), hid, ref.part.role, None, note.velocity,
                           ref.hitpoint.kind, tick, bi, step, note.offset,
-                          SET_HANDS.get(note.hand), 0, note.hihat)
+                          SET_HANDS.get(note.hand), 0, note.hihat,
+                          meter.accent(step) if note.offset == 0 else 0,
+                          (start + b0) * TICKS_PER_STEP, blen * TICKS_PER_STEP)
             out.append(main)
             out.extend(_grace_strokes(main, note))
         start += b.length
@@ -101,11 +113,18 @@ def _grace_strokes(main: Stroke, note: Note) -> list[Stroke]:
     # leads are listed earliest first; grace 1 is the one nearest the main note
     # (a grace note before the very first note of a song is squeezed to time 0)
     return [replace(main, time=max(0.0, main.time - lead), velocity=velocity, set_hand=None,
-                    grace=len(leads) - i)
+                    grace=len(leads) - i, accent=0)
             for i, lead in enumerate(leads)]
 
 
 def length_seconds(song: Song, tempo: float | None = None, block: int | None = None,
                    loops: int = 1) -> float:
-    steps = sum(song.blocks[i].length for i in block_order(song, block, loops))
-    return steps * TICKS_PER_STEP * tick_seconds(float(tempo or song.tempo))
+    return TempoMap.of_song(song, tempo, block_order(song, block, loops)).length_s
+
+
+def bar_seconds(song: Song, tempo: float | None = None) -> float:
+    """The longest bar of the song in seconds, played at ``tempo``: each block's meter at
+    its tempo (how long a limb idles before going back to rest)."""
+    tempos = played_tempos(song, tempo)
+    return max(song.meter_of(i).bar_steps * TICKS_PER_STEP * tick_seconds(t)
+               for i, t in enumerate(tempos))

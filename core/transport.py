@@ -125,14 +125,16 @@ class Transport:
         if self.output is not None:
             self.output.open()
 
-    def _start_feed(self, u0: float, *, block: int | None, min_tick: int | None = None,
-                    song_min_tick: int | None = None, count_in: bool = False) -> None:
+    def _start_feed(self, u0: float, *, block: int | tuple[int, int] | None,
+                    min_tick: int | None = None, song_min_tick: int | None = None,
+                    count_in: bool = False, count_in_tick: int = 0) -> None:
         kw: dict[str, Any] = {}
         if min_tick is not None:
             kw["min_tick"] = min_tick
         if song_min_tick is not None:
             kw["song_min_tick"] = song_min_tick
-        feed = Feed(self._prog, self._pos, u0, block, count_in=count_in, **kw)
+        feed = Feed(self._prog, self._pos, u0, block, count_in=count_in,
+                    count_in_tick=count_in_tick, **kw)
         self._feed = feed
         self._history.append(feed)
 
@@ -150,16 +152,20 @@ class Transport:
     def _begin(self, t: float) -> None:
         """Start playing from song time ``t`` (in the loop when one is set)."""
         ci = self.count_in
+        prog = self._prog
         if self._loop is None:
-            tick = math.ceil(self._prog.ticks(t) - 1e-6)
-            u0 = t - (self._prog.count_in_s if ci else 0.0)
-            self._start_feed(u0, block=None, song_min_tick=tick, count_in=ci)
+            tick = math.ceil(prog.ticks(t) - 1e-6)
+            u0 = t - (prog.count_in_seconds(tick) if ci else 0.0)
+            self._start_feed(u0, block=None, song_min_tick=tick, count_in=ci,
+                             count_in_tick=tick)
         else:
             b0, b1 = self._block_span_s(self._loop)
             u = t - b0 if b0 <= t < b1 else 0.0
-            tick = math.ceil(self._prog.ticks(u) - 1e-6)
-            u0 = u - (self._prog.count_in_s if ci else 0.0)
-            self._start_feed(u0, block=self._loop, song_min_tick=tick, count_in=ci)
+            tick = math.ceil(prog.clock_ticks(self._loop, u) - 1e-6)
+            at = prog.span(self._loop)[0] + tick  # the song tick where the music starts
+            u0 = u - (prog.count_in_seconds(at) if ci else 0.0)
+            self._start_feed(u0, block=self._loop, song_min_tick=tick, count_in=ci,
+                             count_in_tick=at)
         self._playing = True
 
     def play(self, from_seconds: float | None = None) -> None:
@@ -298,19 +304,24 @@ class Transport:
             self._prog = prog
             self._metronome = metronome
             if not self._playing or self._feed is None:
-                self._stopped_at *= old.tempo / prog.tempo
+                if old.tmap.uniform and prog.tmap.uniform:
+                    self._stopped_at *= old.tempo / prog.tempo
+                else:  # the same place in the music (blocks' tempos may have changed)
+                    self._stopped_at = prog.seconds(old.ticks(self._stopped_at))
                 return
             feed = self._feed
+            block = feed.block
             # Where the music stands, in ticks on the segment's own clock.
-            ticks = old.ticks(feed.clock(self._pos))
-            u0 = prog.seconds(ticks)
-            new = Feed(prog, self._pos, u0, feed.block, min_tick=feed.last_tick + 1,
+            ticks = old.clock_ticks(block, feed.clock(self._pos))
+            u0 = prog.clock_seconds(block, ticks)
+            new = Feed(prog, self._pos, u0, block, min_tick=feed.last_tick + 1,
                        song_min_tick=feed.song_min_tick, count_in=False)
-            if feed.count_in and ticks < old.ticks(feed.u0 + old.count_in_s):
+            origin = feed.u0 + old.count_in_seconds(feed.count_in_tick)
+            if feed.count_in and ticks < old.clock_ticks(block, origin):
                 # Still counting in: the remaining clicks at the new tempo.
-                origin = feed.u0 + old.count_in_s
-                clicks = prog.count_in(prog.seconds(old.ticks(origin)),
-                                       math.ceil(old.ticks(origin) - 1e-6))
+                origin_ticks = old.clock_ticks(block, origin)
+                clicks = prog.count_in(prog.clock_seconds(block, origin_ticks),
+                                       math.ceil(origin_ticks - 1e-6), feed.count_in_tick)
                 clicks = clicks.take(np.nonzero(clicks.tick > feed.last_tick)[0])
                 new.ev = Events.concat([clicks.shifted(new.shift), new.ev])
             self._feed = new

@@ -27,6 +27,8 @@ from core.errors import DrumtutorError
 from core.kit.files import kit_to_toml
 from core.kit.model import ROOT_ID
 from core.motion.pose import ScenePose
+from core.song.model import TICKS_PER_STEP
+from core.tempomap import TempoMap
 from tui.derive import Deriver, Job
 from tui.files import Files, QuitScreen, is_template
 from tui.keys import SONG_KEYS
@@ -288,6 +290,15 @@ class DrumtutorApp(App):
         if error:
             self.bell()
 
+    def _block_tempo_meter(self) -> str:
+        """The cursor's block's tempo and meter (a block may have its own: then "block N"
+        says whose they are)."""
+        song = self.doc.song
+        i = min(max(self.grid.block, 0), len(song.blocks) - 1)
+        text = f"{song.tempo_of(i):g} BPM {song.meter_of(i)}"
+        b = song.blocks[i]
+        return text + (f" (block {i + 1})" if b.meter is not None or b.tempo is not None else "")
+
     def refresh_header(self) -> None:
         """One line, most important first; a long title is elided so the rest stays."""
         song, kit = self.doc.song, self.doc.kit
@@ -301,7 +312,7 @@ class DrumtutorApp(App):
             name = "(not saved yet)"
         parts = [
             ("● modified" if self.doc.dirty else "", Style(color="#ff8787", bold=True)),
-            (f"{song.tempo:g} BPM {song.meter}", Style()),
+            (self._block_tempo_meter(), Style()),
             (self.practice.header_text(), Style(color="#5fff5f", bold=True)),
             ("song editor" if self.mode == "song" else "kit editor", Style(color="#87d7ff")),
             (f"kit: {kit.name}", Style()),
@@ -551,6 +562,9 @@ class DrumtutorApp(App):
 
     def cursor_moved(self) -> None:
         self._request_frame()
+        if self.grid.block != getattr(self, "_header_block", None):
+            self._header_block = self.grid.block  # the header shows the block's meter
+            self.refresh_header()
 
     # ---- transport ----------------------------------------------------------------------
     def action_play(self) -> None:
@@ -579,7 +593,8 @@ class DrumtutorApp(App):
         song = self.doc.song
         grid = self.grid
         tempo = self.transport.tempo if self.transport is not None else song.tempo
-        return (song.block_start_step(grid.block) + grid.step) * song.step_seconds(tempo)
+        return TempoMap.of_song(song, tempo).seconds(
+            (song.block_start_step(grid.block) + grid.step) * TICKS_PER_STEP)
 
     def play_position(self) -> tuple[int, int] | None:
         """(block, step) heard now, or None when stopped."""
@@ -587,7 +602,7 @@ class DrumtutorApp(App):
         if tr is None or not tr.playing:
             return None
         song = self.doc.song
-        step = int(tr.position_seconds() / song.step_seconds(tr.tempo) + 1e-9)
+        step = int(tr.position_ticks() / TICKS_PER_STEP + 1e-9)
         span = tr.loop_span
         if step < 0 or (span is not None and step < song.block_start_step(span[0])):
             return None  # counting in (before the song's or the loop's first step)
@@ -617,7 +632,7 @@ class DrumtutorApp(App):
         if tr is not None and tr.playing:
             # The drummer's performance is built at the song's tempo; the transport may
             # play slower (practice speed, trainer): the place in ticks is the same.
-            return max(0.0, tr.position_ticks() * self.doc.song.step_seconds() / 3)
+            return max(0.0, TempoMap.of_song(self.doc.song).seconds(tr.position_ticks()))
         return self.grid.cursor_seconds()
 
     def _request_frame(self) -> None:

@@ -4,7 +4,10 @@ count-in, a slower practice speed (100 / 75 / 50 %) and a tempo trainer (start a
 +N every K loops, up to T), all without stopping.
 
 The practice tempo is the transport's; the song's own tempo (an edit, saved) stays as it
-is. The app calls ``tick()`` at its frame rate: that is where loop passes are counted and
+is. Blocks may have tempos of their own: practice scales every block by the same ratio
+(core.tempomap), and a tempo typed for practice (the trainer's) is the tempo of the block
+where practice starts (the loop's first block, else the cursor's), the others scaled with
+it; the header shows that block's tempo as played. The app calls ``tick()`` at its frame rate: that is where loop passes are counted and
 a stop at the song's end is noticed.
 """
 from __future__ import annotations
@@ -111,11 +114,32 @@ class Practice:
         return False
 
     # ---- the practice tempo -------------------------------------------------------------
+    def reference_block(self) -> int:
+        """The block a typed practice tempo is the tempo of: the loop's first, else the
+        cursor's."""
+        span = self.tr.loop_span if self.tr is not None else None
+        n = len(self.app.doc.song.blocks)
+        return min(max(span[0] if span else self.app.grid.block, 0), n - 1)
+
+    def _ratio(self) -> float:
+        """Song tempo / the reference block's tempo (1 where it has none of its own)."""
+        song = self.app.doc.song
+        ref = song.tempo_of(self.reference_block())
+        return 1.0 if ref == song.tempo else song.tempo / ref
+
     def tempo_for(self, song_tempo: float) -> float:
-        if self.trainer is not None:
-            return self.trainer.bpm
+        """The transport's tempo (of the song's tempo map, see core.tempomap)."""
         lo, hi = TEMPO_RANGE
+        if self.trainer is not None:
+            r = self._ratio()
+            return self.trainer.bpm if r == 1.0 else min(max(self.trainer.bpm * r, lo), hi)
         return min(max(song_tempo * self.speed, lo), hi)
+
+    def shown_tempo(self, transport_tempo: float | None = None) -> float:
+        """The reference block's tempo as played (the song's, where no block has its own)."""
+        t = self.tr.tempo if transport_tempo is None else transport_tempo
+        r = self._ratio()
+        return t if r == 1.0 else round(t / r, 2)
 
     def apply_tempo(self) -> None:
         tr = self.tr
@@ -134,9 +158,12 @@ class Practice:
         i = SPEEDS.index(self.speed) if self.speed in SPEEDS else 0
         self.speed = SPEEDS[(i + 1) % len(SPEEDS)]
         self.apply_tempo()
+        song = self.app.doc.song
+        scaled = ("; blocks with their own tempo slow down alike"
+                  if any(b.tempo is not None for b in song.blocks) else "")
         self.app.status(f"practice speed {self.speed * 100:g} % "
-                        f"({self.tempo_for(self.app.doc.song.tempo):g} BPM; the song keeps "
-                        f"{self.app.doc.song.tempo:g})")
+                        f"({self.tempo_for(song.tempo):g} BPM; the song keeps "
+                        f"{song.tempo:g}{scaled})")
         self.app.refresh_header()
 
     # ---- play, stop, loops --------------------------------------------------------------
@@ -278,11 +305,16 @@ class Practice:
             self.app.status(str(self.trainer))
             self.app.refresh_header()
 
-        song = self.app.doc.song.tempo
+        doc_song = self.app.doc.song
+        ref = self.reference_block()
+        song = doc_song.tempo_of(ref)
         start = max(TEMPO_RANGE[0], round(song * 0.6))
+        whose = (f" — the tempo of block {ref + 1} (where the loop starts); the other blocks "
+                 f"scale with it" if any(b.tempo is not None for b in doc_song.blocks) else "")
         self.app.push_screen(TextScreen(
             "tempo trainer: START STEP LOOPS TARGET (BPM), e.g. 60 5 2 100 = from 60, +5 every "
-            "2 loops, up to 100", "60 5 2 100", f"{start:g} 5 2 {song:g}", check=check), entered)
+            f"2 loops, up to 100{whose}", "60 5 2 100", f"{start:g} 5 2 {song:g}",
+            check=check), entered)
 
     # ---- every frame --------------------------------------------------------------------
     def tick(self) -> None:
@@ -317,7 +349,7 @@ class Practice:
             what = f"looping block {span[0] + 1}"
         else:
             what = f"looping blocks {span[0] + 1}-{span[1] + 1}"
-        return f"{what} at {tr.tempo:g} BPM"
+        return f"{what} at {self.shown_tempo():g} BPM"
 
     def header_text(self) -> str:
         """Short, for the header: what plays, at what tempo, and the practice aids."""
@@ -336,7 +368,7 @@ class Practice:
                 what = f"▶ loop {span[0] + 1}"
             else:
                 what = f"▶ loop {span[0] + 1}-{span[1] + 1}"
-            bits.append(f"{what} {tr.tempo:g} BPM")
+            bits.append(f"{what} {self.shown_tempo():g} BPM")
         t = self.trainer
         if t is not None:
             bits.append(f"trainer →{t.target:g}" if not t.done else "trainer done")

@@ -42,6 +42,7 @@ from core.song.model import (
     HIHAT_STATES,
     SUPPORTED_METERS,
     TEMPO_RANGE,
+    TICKS_PER_STEP,
     VELOCITY_RANGE,
     Meter,
     Note,
@@ -146,6 +147,9 @@ class SongGrid(Widget, can_focus=True):
           VELOCITY_PRESETS.items()],
         Binding("comma", "offset(-1)", "early", key_display=","),
         Binding("full_stop", "offset(1)", "late", key_display="."),
+        # Where the block's meter has no offsets the two above are hidden (check_action)
+        # and these say why instead.
+        Binding("comma,full_stop", "no_offset", "no offsets", show=False),
         Binding("e", "edit_step", "edit step", show=False),
         Binding("ctrl+c,y", "copy", "copy", show=False),
         Binding("ctrl+x", "cut", "cut", show=False),
@@ -171,6 +175,7 @@ class SongGrid(Widget, can_focus=True):
         Binding("less_than_sign", "row_volume(-1)", "row vol-", key_display="<", show=False),
         Binding("greater_than_sign", "row_volume(1)", "row vol+", key_display=">", show=False),
         Binding("M", "choose_meter", "meter", show=False),
+        Binding("B", "block_settings", "block meter/tempo", show=False),
         Binding("percent_sign", "app.speed", "speed", show=False),
         Binding("T", "app.trainer", "trainer", show=False),
         Binding("N", "edit_title", "title", show=False),
@@ -216,8 +221,20 @@ class SongGrid(Widget, can_focus=True):
             r, s = self.anchor
             self.anchor = (min(max(r, 0), max(0, len(self.hids()) - 1)),
                            min(max(s, 0), song.blocks[self.block].length - 1))
-        if not song.meter.allows_offsets:
+        if not song.meter_of(self.block).allows_offsets:
             self.note_offset = 0
+
+    @property
+    def meter(self) -> Meter:
+        """The cursor's block's meter (its own, else the song's)."""
+        return self.doc.song.meter_of(self.block)
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The triplet offset keys exist (and show in the footer) only where the block's
+        meter allows offsets; elsewhere the same keys say why (``no_offset``)."""
+        if action == "offset":
+            return self.meter.allows_offsets
+        return True
 
     def follow_rows(self) -> None:
         """After an edit: keep the cursor on its hitpoint when the rows changed."""
@@ -232,8 +249,11 @@ class SongGrid(Widget, can_focus=True):
         return hids[self.row] if hids else None
 
     def cursor_seconds(self) -> float:
+        from core.tempomap import TempoMap
+
         song = self.doc.song
-        return (song.block_start_step(self.block) + self.step) * song.step_seconds()
+        return TempoMap.of_song(song).seconds(
+            (song.block_start_step(self.block) + self.step) * TICKS_PER_STEP)
 
     def set_sticking(self, strokes: list, revision: int) -> None:
         self.sticking = sticking_for_block(strokes, self.block, revision)
@@ -282,6 +302,7 @@ class SongGrid(Widget, can_focus=True):
         self.clamp()
         self._hid = self.cursor_hid()
         self.refresh(layout=True)
+        self.refresh_bindings()  # the block's meter decides whether , . are offered
         self.call_after_refresh(self._show_cursor)
         self.app.cursor_moved()
 
@@ -314,7 +335,7 @@ class SongGrid(Widget, can_focus=True):
         song = self.doc.song
         self.anchor = None
         length = song.blocks[self.block].length
-        starts = [b for b in song.meter.beats if b < length]
+        starts = [b for b in self.meter.beats if b < length]
         if delta > 0:
             later = [b for b in starts if b > self.step]
             if later:
@@ -330,10 +351,10 @@ class SongGrid(Widget, can_focus=True):
             elif self.block > 0:
                 self.block -= 1
                 prev = song.blocks[self.block].length
-                self.step = max(b for b in song.meter.beats if b < prev)
+                self.step = max(b for b in self.meter.beats if b < prev)
                 self._rebuild_sticking()
         self._moved()
-        beat = song.meter.beat_of(self.step)
+        beat = self.meter.beat_of(self.step)
         self.app.status(f"block {self.block + 1} beat {beat + 1}")
 
     def action_block(self, delta: int) -> None:
@@ -385,10 +406,13 @@ class SongGrid(Widget, can_focus=True):
         else:
             self.app.status(f"velocity {v} ({name} {velocity_char(v)})")
 
+    def action_no_offset(self) -> None:
+        self.app.status(f"block {self.block + 1} is in {self.meter}: it has no triplet "
+                        "offsets (only 2/4, 4/4, 5/4, 7/4)", error=True)
+
     def action_offset(self, delta: int) -> None:
-        if not self.doc.song.meter.allows_offsets:
-            self.app.status(f"{self.doc.song.meter} has no triplet offsets "
-                            "(only 2/4, 4/4, 5/4, 7/4)", error=True)
+        if not self.meter.allows_offsets:
+            self.action_no_offset()
             return
         self.note_offset = min(max(self.note_offset + delta, -1), 1)
         self.refresh()
@@ -543,7 +567,9 @@ class SongGrid(Widget, can_focus=True):
 
     # ---- blocks -------------------------------------------------------------------------
     def action_add_block(self) -> None:
-        if self.app.apply(AddBlock(self.block + 1)):
+        # The new block goes on in this block's own meter and tempo (a section goes on).
+        b = self.doc.song.blocks[self.block]
+        if self.app.apply(AddBlock(self.block + 1, meter=b.meter, tempo=b.tempo)):
             self.block += 1
             self.anchor = None
             self._rebuild_sticking()
@@ -587,7 +613,7 @@ class SongGrid(Widget, can_focus=True):
         """The block's length: steps (1..a bar) or beats ("3b")."""
         from tui.prompts import TextScreen
 
-        meter = self.doc.song.meter
+        meter = self.meter
         bar = meter.bar_steps
 
         def steps_of(text: str) -> int | None:
@@ -638,7 +664,9 @@ class SongGrid(Widget, can_focus=True):
             if text is not None and float(text) != self.doc.song.tempo:
                 self.app.apply(SetTempo(float(text)))
 
-        self.app.push_screen(TextScreen("the song's tempo (BPM), e.g. 72", "72",
+        own = sum(b.tempo is not None for b in self.doc.song.blocks)
+        also = (f"; {own} block(s) with a tempo of their own keep it (B)" if own else "")
+        self.app.push_screen(TextScreen(f"the song's tempo (BPM), e.g. 72{also}", "72",
                                         f"{self.doc.song.tempo:g}", check=check), entered)
 
     def action_row_flag(self, flag: str) -> None:
@@ -676,10 +704,17 @@ class SongGrid(Widget, can_focus=True):
             m = Meter.parse(oid)
             self.app.apply(SetMeter(m.numerator, m.denominator))
 
-        self.app.push_screen(ChoiceScreen(f"the meter (now {now}):", options), chosen)
+        self.app.push_screen(ChoiceScreen(f"the song's meter (now {now}; a block's own: B):",
+                                          options), chosen)
 
     def action_toggle_meter(self) -> None:
         self.action_choose_meter()
+
+    def action_block_settings(self) -> None:
+        """The block's own meter and tempo (tui/block_settings.py)."""
+        from tui import block_settings
+
+        block_settings.ask(self)
 
     def action_import_file(self) -> None:
         """A MIDI groove, a Hydrogen song or a Hydrogen kit (tui/importer.py)."""

@@ -31,14 +31,15 @@ class Feed:
     min_tick: int = -(1 << 60)
     song_min_tick: int = -(1 << 60)  # a count-in's clicks sit below the music's first tick
     count_in: bool = False
+    count_in_tick: int = 0  # the song tick the count-in leads to: its block's meter, tempo
 
     def __post_init__(self) -> None:
         rate = self.prog.bank.rate
         self.shift = self.s0 - int(np.rint(self.u0 * rate))
         parts = []
         if self.count_in:
-            origin_tick = self._ticks_at(self.u0 + self.prog.count_in_s)
-            parts.append(self.prog.count_in(self.u0 + self.prog.count_in_s, origin_tick))
+            origin = self.u0 + self.prog.count_in_seconds(self.count_in_tick)
+            parts.append(self.prog.count_in(origin, self._ticks_at(origin), self.count_in_tick))
         if self.block is None:
             parts.append(self._pick(self.prog.song, self.song_min_tick))
             self.length_u = self.prog.length_s
@@ -51,7 +52,7 @@ class Feed:
             else 0
 
     def _ticks_at(self, u: float) -> int:
-        return math.ceil(self.prog.ticks(u) - 1e-6)
+        return math.ceil(self.prog.clock_ticks(self.block, u) - 1e-6)
 
     def _pick(self, ev: Events, min_tick: int) -> Events:
         return ev.take(np.nonzero(ev.tick >= min_tick)[0])

@@ -32,7 +32,7 @@ A stroke without a state sounds as its hitpoint always did (bow closed, edge ope
 """
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -140,9 +140,15 @@ class Events:
     def at_ticks(self, ticks: np.ndarray, tick_s: float, rate: int) -> Events:
         """The events placed at ``ticks``: time = tick x tick_s (less a grace note's lead),
         onset rounded from it."""
+        ticks = np.asarray(ticks, np.int64)
+        return self.at(ticks, ticks * tick_s, rate)
+
+    def at(self, ticks: np.ndarray, times: np.ndarray, rate: int) -> Events:
+        """The events placed at ``ticks`` whose grid times are ``times`` (from a tempo
+        map; less a grace note's lead), onsets rounded from them."""
         ev = self.take(np.arange(len(self)))
         ev.tick = np.asarray(ticks, np.int64)
-        ev.time = ev.tick * tick_s
+        ev.time = np.asarray(times, np.float64)
         if ev.lead.any():
             ev.time = ev.time - ev.lead
         ev.onset = onsets_for(ev.time, rate)
@@ -346,9 +352,11 @@ class VoiceBank:
             self._packed = (offs, lens, np.ascontiguousarray(data, np.float32))
         return self._packed
 
-    def events(self, strokes: Iterable[Any], tick_s: float | None = None) -> Events:
+    def events(self, strokes: Iterable[Any], tick_s: float | None = None,
+               seconds_of: Callable[[int], float] | None = None) -> Events:
         """Events of the audible strokes (anything with ``.time``, ``.hitpoint``,
-        ``.velocity``). ``tick_s``: the tick's length, to number each stroke's tick."""
+        ``.velocity``). ``tick_s``: the tick's length, to number each stroke's tick;
+        ``seconds_of``: a tick's grid time (the tempo map), for a grace note's lead."""
         rows = []
         for s in strokes:
             hid = self.voice_for(s.hitpoint, getattr(s, "hihat", None))
@@ -366,7 +374,8 @@ class VoiceBank:
                 tick = round(float(s.time) / tick_s) if tick_s else -1
             lead = 0.0
             if getattr(s, "grace", 0) and tick_s and tick >= 0:
-                lead = tick * tick_s - float(s.time)  # how long before its main note
+                grid = seconds_of(tick) if seconds_of is not None else tick * tick_s
+                lead = grid - float(s.time)  # how long before its main note
             rows.append((float(s.time), layer.sound, gl, gr, hv.group, hv.off_by, tick, lead))
         return Events.build(self.rate, rows)
 

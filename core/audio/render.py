@@ -57,8 +57,9 @@ def render_events(bank: VoiceBank, score: Score, tempo: float | None = None,
     else:  # one block (None: the whole song) played ``loops`` times
         ev = Events.concat(prog.loop_pass(block, k) for k in range(loops))
         music_s = loops * prog.block_events(block)[1]
-    if count_in:
-        ev = Events.concat([prog.count_in(), ev])
+    if count_in:  # a bar of the first block played, in its meter and at its tempo
+        first = 0 if block is None else prog.span(block)[0]
+        ev = Events.concat([prog.count_in(song_tick=first), ev])
     # Whatever sounds before the music's time 0 (the count-in, or a -1/3 offset on the very
     # first step) moves the render's start earlier: shift all by a whole number of samples.
     start = max(0, -int(ev.onset.min())) if len(ev) else 0

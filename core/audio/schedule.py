@@ -6,10 +6,13 @@ played through the transport and a file rendered offline hold the same onsets sa
 sample.
 
 Positions are kept in ticks (SPEC §4: a third of a 1/32 step, 24 per quarter note), which do
-not change with tempo; seconds and samples are derived from them at the current tempo.
+not change with tempo; seconds and samples are derived from them at the current tempo by the
+song's tempo map (``core.tempomap``: each block at its own tempo, all scaled together by a
+practice tempo). The metronome and the count-in follow each block's meter and tempo.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,6 +22,7 @@ import numpy as np
 from core.audio.mixer import Events, VoiceBank
 from core.audio.samples import sound_from_array
 from core.audio.synth import click
+from core.tempomap import TempoMap
 
 TICKS_PER_STEP = 3
 STEPS_PER_QUARTER = 8
@@ -49,6 +53,11 @@ class Score:
     # 6/8 9/8 12/8, 2+2+3 eighths in 7/8) and the bar's length: the metronome's clicks.
     beat_steps: tuple[int, ...] = ()
     bar_steps: int = 0
+    # Per block, where blocks change them: the beats and bar of its meter, and its own tempo
+    # (None: the song's). Empty lists: every block as the song.
+    block_beats: list[tuple[int, ...]] = field(default_factory=list)
+    block_bars: list[int] = field(default_factory=list)
+    block_tempos: list[float | None] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if not self.beat_steps:
@@ -56,15 +65,38 @@ class Score:
                                           STEPS_PER_QUARTER))
         if not self.bar_steps:
             self.bar_steps = self.beats_per_bar * STEPS_PER_QUARTER
+        n = len(self.block_steps)
+        self.block_beats = list(self.block_beats) or [self.beat_steps] * n
+        self.block_bars = list(self.block_bars) or [self.bar_steps] * n
+        self.block_tempos = list(self.block_tempos) or [None] * n
 
     @classmethod
     def from_song(cls, kit: Any, song: Any) -> Score:
         meter = song.meter
-        # The metronome counts the meter's beats (Meter.beats); each block starts a bar.
-        beats = len(meter.beats)
-        return cls([b.length for b in song.blocks], beats, float(song.tempo),
+        # The metronome counts each block's meter's beats (Meter.beats); each block starts
+        # a bar.
+        meters = [song.meter_of(i) for i in range(len(song.blocks))]
+        return cls([b.length for b in song.blocks], len(meter.beats), float(song.tempo),
                    lambda tempo: strokes_of(kit, song, tempo), tuple(meter.beats),
-                   meter.bar_steps)
+                   meter.bar_steps, [tuple(m.beats) for m in meters],
+                   [m.bar_steps for m in meters], [b.tempo for b in song.blocks])
+
+    def tempo_map(self, tempo: float | None = None) -> TempoMap:
+        """Ticks <-> seconds played at ``tempo`` (the song's tempo; blocks with their own
+        scaled by the same ratio, as ``core.tempomap.played_tempos``)."""
+        played = float(tempo or self.tempo)
+        ratio = played / self.tempo
+        return TempoMap.build(self.block_steps, [played if t is None else float(t) * ratio
+                                                 for t in self.block_tempos])
+
+    def block_at(self, tick: float) -> int:
+        """The block holding ``tick`` (the first before the song, the last after it)."""
+        start = 0
+        for i, n in enumerate(self.block_steps):
+            start += n * TICKS_PER_STEP
+            if tick < start:
+                return i
+        return max(0, len(self.block_steps) - 1)
 
     @property
     def length_ticks(self) -> int:
@@ -86,8 +118,8 @@ class Score:
         (perhaps a short one), accented on its first step (Meter.accent)."""
         out = []
         start = 0
-        for length in self.block_steps:
-            for b in self.beat_steps:
+        for length, beats in zip(self.block_steps, self.block_beats):
+            for b in beats:
                 tick = (start + b) * TICKS_PER_STEP
                 if b < length and first_tick <= tick < end_tick:
                     out.append((tick, b == 0))
@@ -114,63 +146,121 @@ class Program:
     metronome: bool
     song: Events  # onsets from the song's start; ticks from the song's start
     _blocks: dict[int | None, tuple[Events, float]] = field(default_factory=dict)
+    _tmap: TempoMap | None = None
 
     @classmethod
     def build(cls, bank: VoiceBank, score: Score, tempo: float | None = None,
               metronome: bool = False) -> Program:
         tempo = float(tempo or score.tempo)
         prog = cls(bank, score, tempo, metronome, Events.empty())
-        ev = bank.events(score.strokes_at(tempo), tick_s=prog.tick_s)
+        ev = bank.events(score.strokes_at(tempo), tick_s=prog.tick_s,
+                         seconds_of=prog.seconds)
         if metronome:
             ev = Events.concat([ev, prog.clicks(0, score.length_ticks)])
         prog.song = ev
         return prog
 
     @property
+    def tmap(self) -> TempoMap:
+        if self._tmap is None:
+            self._tmap = self.score.tempo_map(self.tempo)
+        return self._tmap
+
+    @property
     def tick_s(self) -> float:
-        # Written as the timeline writes it, so times agree to the last bit.
+        """Seconds per tick at the played tempo (of blocks without a tempo of their own).
+        Written as the timeline writes it, so times agree to the last bit."""
         return 60.0 / (self.tempo * TICKS_PER_QUARTER)
 
     def seconds(self, ticks: float) -> float:
-        return ticks * self.tick_s
+        return self.tmap.seconds(ticks)
 
     def ticks(self, seconds: float) -> float:
-        return seconds / self.tick_s
+        return self.tmap.ticks(seconds)
 
     @property
     def length_s(self) -> float:
         return self.seconds(self.score.length_ticks)
 
+    def _from(self, start: int, rel: np.ndarray) -> np.ndarray:
+        """Seconds from tick ``start`` to ticks ``start + rel`` (a tick array); one tempo:
+        ``rel × tick`` as before, to the bit."""
+        if self.tmap.uniform:
+            return np.asarray(rel, np.float64) * self.tmap.tick_s[0]
+        return self.tmap.seconds_many(start + np.asarray(rel, np.int64)) - self.seconds(start)
+
+    def span_s(self, index: int | tuple[int, int] | None) -> float:
+        """The length in seconds of block ``index`` (or blocks, or the song)."""
+        start, end = self.span(index)
+        if self.tmap.uniform:
+            return self.seconds(end - start)
+        return self.seconds(end) - self.seconds(start)
+
     def clicks(self, first_tick: int, end_tick: int, origin_tick: int = 0) -> Events:
-        """Metronome clicks on every quarter note in [first_tick, end_tick) of the song's
-        beat grid, accented on each bar's first beat; times relative to ``origin_tick``."""
+        """Metronome clicks on every beat in [first_tick, end_tick) of each block's meter,
+        accented on each bar's first beat; times relative to ``origin_tick``."""
         ensure_metronome(self.bank)
         rows = []
         for tick, accent in self.score.beat_ticks(first_tick, end_tick):
             hid = METRONOME_ACCENT if accent else METRONOME_BEAT
             hv = self.bank.voices[hid]
-            rows.append((self.seconds(tick - origin_tick), hv.layers[0].sound, CLICK_GAIN,
-                         CLICK_GAIN, -1, -1, tick))
+            t = self.seconds(tick - origin_tick) if self.tmap.uniform else (
+                self.seconds(tick) - self.seconds(origin_tick))
+            rows.append((t, hv.layers[0].sound, CLICK_GAIN, CLICK_GAIN, -1, -1, tick))
         return Events.build(self.bank.rate, rows)
 
-    def count_in(self, origin_s: float = 0.0, origin_tick: int = 0) -> Events:
+    def count_in(self, origin_s: float = 0.0, origin_tick: int = 0,
+                 song_tick: int = 0) -> Events:
         """One bar of clicks ending at ``origin_s`` (where the music starts): times and
-        ticks before the origin. The caller shifts everything by
+        ticks before the origin, in the meter and at the tempo of the block where the
+        music starts (song tick ``song_tick``). The caller shifts everything by
         ``count_in_samples()`` so the first click lands on its start sample."""
         ensure_metronome(self.bank)
-        bar = self.score.bar_ticks
+        bi = self.score.block_at(song_tick)
+        bar = self.score.block_bars[bi] * TICKS_PER_STEP
+        ts = self.tmap.tick_s_at(song_tick)
         rows = []
-        for b in self.score.beat_steps:
+        for b in self.score.block_beats[bi]:
             tick = -bar + b * TICKS_PER_STEP
             hid = METRONOME_ACCENT if b == 0 else METRONOME_BEAT
             snd = self.bank.voices[hid].layers[0].sound
-            rows.append((origin_s + self.seconds(tick), snd, CLICK_GAIN, CLICK_GAIN, -1, -1,
+            t = self.seconds(tick) if self.tmap.uniform else tick * ts
+            rows.append((origin_s + t, snd, CLICK_GAIN, CLICK_GAIN, -1, -1,
                          origin_tick + tick))
         return Events.build(self.bank.rate, rows)
 
+    def count_in_seconds(self, song_tick: int = 0) -> float:
+        """The count-in's length before the music starts at song tick ``song_tick``: a bar
+        of that block's meter at its tempo."""
+        bi = self.score.block_at(song_tick)
+        bar = self.score.block_bars[bi] * TICKS_PER_STEP
+        if self.tmap.uniform:
+            return self.seconds(bar)
+        return bar * self.tmap.tick_s_at(song_tick)
+
     @property
     def count_in_s(self) -> float:
-        return self.seconds(self.score.bar_ticks)
+        return self.count_in_seconds(0)
+
+    # --- the clock of a segment: song time, or the unrolled time of a loop --------------
+    def clock_ticks(self, index: int | tuple[int, int] | None, u: float) -> float:
+        """Ticks at clock ``u``: song ticks (``index`` None), else ticks from the loop's
+        start, unrolled over its passes (pass k starts at k × the loop's ticks)."""
+        if index is None or self.tmap.uniform:
+            return self.ticks(u)
+        start, end = self.span(index)
+        length = self.span_s(index)
+        k = math.floor(u / length)
+        return k * (end - start) + self.ticks(self.seconds(start) + u - k * length) - start
+
+    def clock_seconds(self, index: int | tuple[int, int] | None, ticks: float) -> float:
+        """The inverse of ``clock_ticks``."""
+        if index is None or self.tmap.uniform:
+            return self.seconds(ticks)
+        start, end = self.span(index)
+        k = math.floor(ticks / (end - start))
+        rel = ticks - k * (end - start)
+        return k * self.span_s(index) + self.seconds(start + rel) - self.seconds(start)
 
     # --- one block (or the whole song), looped ------------------------------------------
     def span(self, index: int | tuple[int, int] | None) -> tuple[int, int]:
@@ -190,11 +280,12 @@ class Program:
         clicks = self._is_click(ev)
         sel = ~clicks & (ev.tick >= start - 1) & (ev.tick < end - 1)
         part = ev.take(np.nonzero(sel)[0])
-        part = part.at_ticks(part.tick - start, self.tick_s, self.bank.rate)
+        part = part.at(part.tick - start, self._from(start, part.tick - start), self.bank.rate)
         if self.metronome:
             c = self.clicks(start, end)
-            part = Events.concat([part, c.at_ticks(c.tick - start, self.tick_s, self.bank.rate)])
-        return part, self.seconds(end - start)
+            part = Events.concat([part, c.at(c.tick - start, self._from(start, c.tick - start),
+                                             self.bank.rate)])
+        return part, self.span_s(index)
 
     def _is_click(self, ev: Events) -> np.ndarray:
         ids = [self.bank.voices[h].layers[0].sound for h in (METRONOME_ACCENT, METRONOME_BEAT)
@@ -206,6 +297,9 @@ class Program:
         start: time = tick x tick length, as the timeline computes it."""
         if index not in self._blocks:
             self._blocks[index] = self.block_events(index)
-        base, _ = self._blocks[index]
+        base, length = self._blocks[index]
         start, end = self.span(index)
-        return base.at_ticks(base.tick + k * (end - start), self.tick_s, self.bank.rate)
+        ticks = base.tick + k * (end - start)
+        if self.tmap.uniform:
+            return base.at_ticks(ticks, self.tick_s, self.bank.rate)
+        return base.at(ticks, k * length + self._from(start, base.tick), self.bank.rate)

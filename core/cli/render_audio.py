@@ -55,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from core.audio.schedule import Score
     from core.song.files import load_song
     from core.song.model import TEMPO_RANGE
+    from core.timeline import length_seconds
 
     song, kit = load_song(args.song)
     if args.tempo is not None and not TEMPO_RANGE[0] <= args.tempo <= TEMPO_RANGE[1]:
@@ -75,8 +76,7 @@ def run(args: argparse.Namespace) -> int:
     score = Score.from_song(kit, song)
     tempo = args.tempo or song.tempo
     loops = args.loops
-    expect_s = (song.blocks[block].length if block is not None else song.length_steps) \
-        * loops * song.step_seconds(tempo)
+    expect_s = length_seconds(song, tempo, block, loops)
     progress = _Bar() if sys.stderr.isatty() and expect_s > LONG_RENDER_S else None
     try:
         rendered = render_to_wav(args.output, bank, score, tempo, block, loops, args.metronome,

@@ -19,6 +19,7 @@ from core.motion.plan import planned_strokes
 from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
 from core.song.model import Song
+from core.tempomap import played_tempos
 from core.timeline import Stroke, length_seconds
 
 PEDAL_LAG = 0.015  # s: the pedal board follows the foot this late
@@ -53,7 +54,9 @@ class Performance:
         ap = ArmPlanner(rig, kit)
         ss = planned_strokes(kit, song, tempo, block, loops, planner, reach=ap.reach())
         length = length_seconds(song, tempo, block, loops)
-        bar = song.meter.bar_steps * 60.0 / tempo / 8.0
+        # the longest bar, each block by its meter and tempo (written as before: same bits)
+        bar = max(song.meter_of(i).bar_steps * 60.0 / t / 8.0
+                  for i, t in enumerate(played_tempos(song, tempo)))
         arms = {h: build_arm_track(ap, h, [(i, s) for i, s in enumerate(ss) if s.limb == h],
                                    tempo, bar, length) for h in HANDS}
         hh_foot, hh_part = hihat_foot(kit)

@@ -21,8 +21,9 @@ import numpy as np
 
 from core.kit.model import Kit
 from core.motion.planner import DEFAULT_PLANNER, plan
-from core.song.model import TICKS_PER_STEP, Song
-from core.timeline import Stroke, strokes, tick_seconds
+from core.song.model import Song
+from core.timeline import Stroke, strokes
+from core.timeline import bar_seconds as _longest_bar
 
 # Below this tempo a song is planned as if at this one: the planner's comfort limits are in
 # seconds, and a 16th-note fill at 40 BPM is still a fill (singles), not four slow strokes
@@ -41,7 +42,9 @@ def plan_tempo(song: Song) -> float:
 
 
 def bar_seconds(song: Song, tempo: float) -> float:
-    return song.meter.bar_steps * TICKS_PER_STEP * tick_seconds(tempo)
+    """The planner's "a bar" (idle this long, a hand goes back to rest): the song's longest
+    bar at ``tempo``, each block by its own meter and tempo (the timeline's)."""
+    return _longest_bar(song, tempo)
 
 
 def stroke_key(s: Stroke) -> tuple:

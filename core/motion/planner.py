@@ -307,10 +307,14 @@ def is_double(geo: KitGeometry, lim: PlannerLimits, prev_hit: str | None, prev_d
             < lim.min_interval - 1e-9 and geo.part[prev_hit] == geo.part[hid])
 
 
-def _subdivision_strong(ticks: list[int], k: int) -> bool | None:
+def _subdivision_strong(ticks: list[int], k: int,
+                        beats: list[tuple[int, int]] | None = None) -> bool | None:
     """Is the instant at ``ticks[k]`` (the ticks of the grid's notes, graces left out) on
     the strong half of its local subdivision (R of R L R L)? None when the spacing is not a
-    grid of whole steps (triplets) or not a run."""
+    grid of whole steps (triplets) or not a run. ``beats[k]``: (first tick, length) of the
+    beat it falls in, from its block's meter (the timeline's); a run finer than the beat
+    counts from the beat's start, so each beat of 6/8 or of 7/8's 2+2+3 starts strong; a
+    coarser one (or a stroke of unknown beat) counts from the song's first tick."""
     tick = ticks[k]
     gaps = []
     if k > 0:
@@ -322,6 +326,9 @@ def _subdivision_strong(ticks: list[int], k: int) -> bool | None:
     g = min(gaps)
     if g % 3 or g == 0:
         return None
+    if beats is not None and beats[k][1] > 0:
+        b0, blen = beats[k]
+        return ((tick - b0) // g) % 2 == 0 if g < blen else (tick // g) % 2 == 0
     return (tick // g) % 2 == 0
 
 
@@ -439,6 +446,9 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
                      if (m, strokes[g].grace + 1) in grace_time}  # a drag's second grace
     pins = {**_set_hands(strokes), **(force or {})}
     main_ticks = [t for t, _, idx in inst if strokes[idx[0]].grace == 0]
+    main_beats = [(getattr(strokes[idx[0]], "beat_tick", 0),
+                   getattr(strokes[idx[0]], "beat_ticks", 0))
+                  for _, _, idx in inst if strokes[idx[0]].grace == 0]
     main_times = [strokes[idx[0]].time for _, _, idx in inst if strokes[idx[0]].grace == 0]
 
     def admissible(opt: dict, idx: list[int], rs: HandState, ls: HandState) -> bool:
@@ -466,7 +476,7 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
         if not grace:
             m += 1
         hids = [strokes[i].hitpoint for i in idx][:2]
-        strong = None if grace else _subdivision_strong(main_ticks, m)
+        strong = None if grace else _subdivision_strong(main_ticks, m, main_beats)
         gap = INF
         if not grace:
             if m > 0:

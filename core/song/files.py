@@ -14,6 +14,12 @@ the step for a third-of-a-step offset (``"10+:80"``). Version 2 adds tags after 
 velocity, each behind a colon: the hand the user set (``R``, ``L``), a grace note (``flam``,
 ``drag``) and a hi-hat state (``open``, ``half``, ``closed``): ``"8:110:L:flam"``. Version 1
 files (no tags) still load.
+
+Version 3 lets a block carry its own ``meter`` and ``tempo`` (a 6/8 section in a 4/4 song);
+a block without them has the song's. A song is written as version 3 only when a block does
+so, else as version 2, so a file that does not need the new keys stays readable by older
+programs; an older program refuses a version 3 file (it names the version) rather than
+losing the blocks' meters and tempos.
 """
 from __future__ import annotations
 
@@ -43,8 +49,10 @@ from core.song.model import (
 from core.song.rules import hihat_stick_hitpoints, song_violations
 from core.tomlio import Reader, key_path, load_toml, value
 
-FORMAT_VERSION = 2
-READABLE_VERSIONS = (1, 2)
+FORMAT_VERSION = 3  # the newest this program writes (only when a block needs it)
+BLOCK_SETTINGS_VERSION = 3  # blocks with their own meter / tempo
+PLAIN_VERSION = 2  # a song whose blocks all follow the song's meter and tempo
+READABLE_VERSIONS = (1, 2, 3)
 NOTE_RE = re.compile(r"^(?P<step>\d{1,4})(?P<off>[+-]?):(?P<vel>\d{1,3})"
                      r"(?P<tags>(:[A-Za-z]{1,8}){0,3})$")
 TAG_FIELDS = {**{h: "hand" for h in HANDS}, **{g: "grace" for g in GRACES},
@@ -158,18 +166,9 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
         r.error("format_version", f"unsupported version {fv} (this program reads {known})")
     song = Song(title=r.get(data, "title", "", str, "untitled"),
                 kit_ref=r.get(data, "kit", "", str, ""))
-    meter_text = r.get(data, "meter", "", str)
-    if meter_text is not None:
-        try:
-            meter = Meter.parse(meter_text)
-        except ValueError:
-            r.error("meter", f"{meter_text!r} is not a meter like \"4/4\"")
-        else:
-            if (meter.numerator, meter.denominator) not in SUPPORTED_METERS:
-                supported = ", ".join(f"{a}/{b}" for a, b in SUPPORTED_METERS)
-                r.error("meter", f"{meter} is not supported (use {supported})")
-            else:
-                song.meter = meter
+    meter = _parse_meter(r, data, "")
+    if meter is not None:
+        song.meter = meter
     tempo = r.number(data, "tempo", "", TEMPO_RANGE[0], TEMPO_RANGE[1])
     if tempo is not None:
         song.tempo = float(tempo)
@@ -219,6 +218,25 @@ def parse_song(data: dict, kit: Kit, problems: Problems) -> Song:
     return song
 
 
+def _parse_meter(r: Reader, table: dict, where: str) -> Meter | None:
+    """The ``meter`` key of ``table`` (the song's or a block's), or None when absent or
+    wrong (the error recorded)."""
+    meter_text = r.get(table, "meter", where, str)
+    if meter_text is None:
+        return None
+    w = key_path(where, "meter") if where else "meter"
+    try:
+        meter = Meter.parse(meter_text)
+    except ValueError:
+        r.error(w, f"{meter_text!r} is not a meter like \"4/4\"")
+        return None
+    if (meter.numerator, meter.denominator) not in SUPPORTED_METERS:
+        supported = ", ".join(f"{a}/{b}" for a, b in SUPPORTED_METERS)
+        r.error(w, f"{meter} is not supported (use {supported})")
+        return None
+    return meter
+
+
 def _count_cells(blocks: list) -> int:
     """The notes a song's blocks list, counted before any is parsed (a limit check)."""
     n = 0
@@ -250,10 +268,20 @@ def _parse_tags(text: str, version: int, on_hihat_stick: bool) -> tuple[dict, st
 
 def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader, kit: Kit,
                  version: int) -> Block:
-    r.keys(b, where, {"length"}, {"name", "notes"})
-    bar = song.meter.bar_steps
+    r.keys(b, where, {"length"}, {"name", "notes", "meter", "tempo"})
+    own_meter = own_tempo = None
+    if ("meter" in b or "tempo" in b) and version < BLOCK_SETTINGS_VERSION:
+        r.error(where, f"a block's own meter or tempo needs format_version = "
+                       f"{BLOCK_SETTINGS_VERSION}")
+    else:
+        own_meter = _parse_meter(r, b, where)
+        t = r.number(b, "tempo", where, TEMPO_RANGE[0], TEMPO_RANGE[1])
+        own_tempo = None if t is None else float(t)
+    meter = own_meter or song.meter
+    bar = meter.bar_steps
     length = r.number(b, "length", where, 1, bar, bar, integer=True)
-    block = Block(length=length, name=r.get(b, "name", where, str, ""))
+    block = Block(length=length, name=r.get(b, "name", where, str, ""), meter=own_meter,
+                  tempo=own_tempo)
     hihat_sticks = hihat_stick_hitpoints(kit)
     notes = r.get(b, "notes", where, dict, {})
     for hid, cells in notes.items():
@@ -279,8 +307,9 @@ def _parse_block(b: dict, where: str, song: Song, hids: set[str], r: Reader, kit
                 r.error(cw, f"step {step} is outside the block (0..{length - 1})")
             elif not 1 <= vel <= 128:
                 r.error(cw, f"velocity {vel} is out of range 1..128")
-            elif off and not song.meter.allows_offsets:
-                r.error(cw, f"triplet offsets exist in 4/4 only, not in {song.meter}")
+            elif off and not meter.allows_offsets:
+                r.error(cw, f"triplet offsets exist where the beat divides in two "
+                            f"(2/4, 4/4, 5/4, 7/4), not in {meter}")
             elif step == 0 and off < 0:
                 r.error(cw, "a note cannot sound before its block starts")
             elif (hid, step) in block.notes:
@@ -298,14 +327,17 @@ def format_note(step: int, note: Note) -> str:
     return f"{step}{mark}:{note.velocity}" + "".join(":" + t for t in note.tags)
 
 
+def _bpm(tempo: float) -> int | float:
+    return int(tempo) if float(tempo).is_integer() else tempo
+
+
 def song_to_toml(song: Song, kit: Kit | None = None) -> str:
-    tempo = int(song.tempo) if float(song.tempo).is_integer() else song.tempo
     out = [
-        f"format_version = {FORMAT_VERSION}",
+        f"format_version = {BLOCK_SETTINGS_VERSION if song.has_block_settings else PLAIN_VERSION}",
         f"title = {value(song.title)}",
         f"kit = {value(song.kit_ref)}",
         f"meter = {value(str(song.meter))}",
-        f"tempo = {value(tempo)}",
+        f"tempo = {value(_bpm(song.tempo))}",
     ]
     if song.planner:
         out.append(f"planner = {value(song.planner)}")
@@ -321,6 +353,10 @@ def song_to_toml(song: Song, kit: Kit | None = None) -> str:
         out += ["", "[[blocks]]"]
         if block.name:
             out.append(f"name = {value(block.name)}")
+        if block.meter is not None:
+            out.append(f"meter = {value(str(block.meter))}")
+        if block.tempo is not None:
+            out.append(f"tempo = {value(_bpm(block.tempo))}")
         out += [f"length = {block.length}", "[blocks.notes]"]
         rows: dict[str, list[str]] = {}
         for (hid, step), note in sorted(block.notes.items(), key=lambda x: x[0][1]):

@@ -70,6 +70,13 @@ class Meter:
         pos = step % self.bar_steps
         return max(i for i, b in enumerate(self.beats) if b <= pos)
 
+    def beat_span(self, step: int) -> tuple[int, int]:
+        """(first step, length in steps) of the beat ``step`` falls in, inside its bar."""
+        i = self.beat_of(step)
+        beats = self.beats
+        end = beats[i + 1] if i + 1 < len(beats) else self.bar_steps
+        return beats[i], end - beats[i]
+
     def accent(self, step: int) -> int:
         """2 on the bar's first step, 1 on another beat, 0 between beats."""
         pos = step % self.bar_steps
@@ -111,12 +118,16 @@ class RowSettings:
 
 @dataclass
 class Block:
-    """A grid ``length`` steps long. ``notes[(hitpoint id, step)]``; all blocks share the
-    song's rows (the kit's hitpoints)."""
+    """A grid ``length`` steps long (at most one bar of its meter). ``notes[(hitpoint id,
+    step)]``; all blocks share the song's rows (the kit's hitpoints). ``meter`` and
+    ``tempo``: the block's own, where it changes them (a 6/8 section in a 4/4 song, a
+    ritardando); None = the song's. Read them through ``Song.meter_of``/``tempo_of``."""
 
     length: int = 32
     name: str = ""
     notes: dict[tuple[str, int], Note] = field(default_factory=dict)
+    meter: Meter | None = None
+    tempo: float | None = None
 
     def note(self, hid: str, step: int) -> Note | None:
         return self.notes.get((hid, step))
@@ -148,8 +159,23 @@ class Song:
     def block_start_step(self, index: int) -> int:
         return sum(b.length for b in self.blocks[:index])
 
+    def meter_of(self, index: int) -> Meter:
+        """Block ``index``'s meter: its own, else the song's."""
+        return self.blocks[index].meter or self.meter
+
+    def tempo_of(self, index: int) -> float:
+        """Block ``index``'s tempo (quarter-note BPM): its own, else the song's."""
+        t = self.blocks[index].tempo
+        return float(self.tempo if t is None else t)
+
+    @property
+    def has_block_settings(self) -> bool:
+        """Does any block carry its own meter or tempo (a file of format_version 3)?"""
+        return any(b.meter is not None or b.tempo is not None for b in self.blocks)
+
     def step_seconds(self, tempo: float | None = None) -> float:
-        """Duration of one 1/32 step at ``tempo`` BPM (the beat is the quarter note)."""
+        """Duration of one 1/32 step at ``tempo`` BPM (the beat is the quarter note); a song
+        whose blocks have tempos of their own is timed by ``core.tempomap`` instead."""
         return 60.0 / (tempo or self.tempo) / STEPS_PER_QUARTER
 
     def duration(self, tempo: float | None = None) -> float:

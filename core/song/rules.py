@@ -99,8 +99,10 @@ def check_note(kit: Kit, song: Song, block_index: int, hid: str, step: int,
         return Verdict(False, f"step {step + 1} is outside the block (1..{block.length})")
     if offset not in OFFSETS:
         return Verdict(False, "an offset is -1, 0 or +1 third of a 1/32 step")
-    if offset and not song.meter.allows_offsets:
-        return Verdict(False, f"triplet offsets exist in 4/4 only, not in {song.meter}")
+    meter = song.meter_of(block_index)
+    if offset and not meter.allows_offsets:
+        return Verdict(False, f"triplet offsets exist where the beat divides in two "
+                              f"(2/4, 4/4, 5/4, 7/4), not in {meter}")
     if step == 0 and offset < 0:
         return Verdict(False, "a note cannot sound before its block starts")
     lo, hi = VELOCITY_RANGE
