@@ -91,7 +91,8 @@ class TempoMap:
         i = self._seg(tick)
         return self.seconds0[i] + (tick - self.starts[i]) * self.tick_s[i]
 
-    def seconds_many(self, ticks) -> "np.ndarray":  # noqa: F821 - numpy imported late
+    def seconds_many(self, ticks):
+        """``seconds`` of a tick array (numpy, imported here: the timeline needs none)."""
         import numpy as np
 
         ticks = np.asarray(ticks, np.float64)

@@ -25,7 +25,8 @@ PRACTICE = [
     ("F9", "loop blocks: `3-5`, `4`, or `all` (the whole song, again and again)"),
     ("F3, F4", "metronome on / off, count-in (a bar of clicks) on / off"),
     ("%", "practice speed 100 → 75 → 50 % (the song's tempo stays)"),
-    ("T", "tempo trainer: `START STEP LOOPS TARGET`, e.g. `60 5 2 100` (again: off)"),
+    ("T", ("tempo trainer: `START STEP LOOPS TARGET`, e.g. `60 5 2 100`: the tempo of the "
+           "loop's first block, the others scaled with it (again: off)")),
 ]
 
 SONG = [
@@ -42,7 +43,8 @@ SONG = [
     ("1 2 3 4 5", ("velocity ghost 25, soft 50, medium 75, loud 100, accent 127 "
                   "(on a selection: its notes too)")),
     ("+ = or ], - or [", "current velocity up / down by 8"),
-    (", / .", "current offset a third of a step early / late (2/4, 4/4, 5/4, 7/4 only)"),
+    (", / .", ("current offset a third of a step early / late (where the block's meter is "
+               "2/4, 4/4, 5/4 or 7/4; shown in the footer only there)")),
     ("e", "edit step 0 → 1 → 2 → 4 → 8: Space moves the cursor on by it"),
     ("R / L", "the note's hand set to right / left (again: automatic); the planner keeps it"),
     ("g", "grace note: flam → drag → none"),
@@ -50,8 +52,12 @@ SONG = [
     ("a, c, d", "add, copy, delete a block"),
     ("C", "copy the block N times after itself (16 bars of a groove in one go)"),
     ("#", "the block's length: steps (1..a bar) or beats, e.g. `2b`"),
-    ("t, { / }", "type the song's tempo (e.g. 72); tempo -1 / +1 BPM"),
-    ("M", "the meter: 2/4 3/4 4/4 5/4 7/4 6/8 7/8 9/8 12/8 (a refusal says why)"),
+    ("t, { / }", ("type the song's tempo (e.g. 72; blocks with a tempo of their own keep it); "
+                  "tempo -1 / +1 BPM")),
+    ("M", ("the song's meter: 2/4 3/4 4/4 5/4 7/4 6/8 7/8 9/8 12/8 (blocks with a meter of "
+           "their own keep it; a refusal says why)")),
+    ("B", ("the block's own meter and tempo (quarter-note BPM): `6/8 90`, `7/8`, `90`, or "
+          "`song` (the song's again); a block added after it goes on in them")),
     ("m, s", "mute, solo the row"),
     ("< / >", "the row's volume 10 % down / up (0..100 %; shown in the line under the grid)"),
     ("N", "the song's title"),
@@ -98,7 +104,7 @@ SONG_KEYS = """\
 [b]arrows hjkl[/] move  [b]shift+arrows[/] select  [b]w b[/] beat  [b]n p[/] block
 [b]Space[/] strike  [b]x[/] delete  [b]1-5[/] velocity  [b]R L[/] hand  [b]g[/] flam  [b]o[/] hi-hat
 [b]y ^x ^v[/] copy cut paste  [b]D[/] duplicate  [b]f[/] fill  [b]e[/] edit step
-[b]a c d[/] add / copy / delete block  [b]#[/] length  [b]t[/] tempo  [b]M[/] meter
+[b]a c d[/] add / copy / delete block  [b]#[/] length  [b]t M[/] tempo meter  [b]B[/] block's
 [b]F5[/] play  [b]F6 F9[/] loop  [b]F3 F4[/] click / count-in  [b]%[/] speed  [b]T[/] trainer
 [b]?[/] every key  [b]^s F12[/] save / as  [b]^o ^n[/] open / new  [b]^q[/] quit"""
 

@@ -7,7 +7,9 @@ The practice tempo is the transport's; the song's own tempo (an edit, saved) sta
 is. Blocks may have tempos of their own: practice scales every block by the same ratio
 (core.tempomap), and a tempo typed for practice (the trainer's) is the tempo of the block
 where practice starts (the loop's first block, else the cursor's), the others scaled with
-it; the header shows that block's tempo as played. The app calls ``tick()`` at its frame rate: that is where loop passes are counted and
+it; the header shows that block's tempo as played.
+
+The app calls ``tick()`` at its frame rate: that is where loop passes are counted and
 a stop at the song's end is noticed.
 """
 from __future__ import annotations

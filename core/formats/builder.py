@@ -123,25 +123,45 @@ def where(tick: int, starts: list[int], meter: Meter) -> str:
     return f"bar {i + 1} beat {beat}"
 
 
+def _at(changes: list[tuple[int, object]], tick: int):
+    """The value of (tick, value) changes in effect at ``tick``."""
+    i = bisect.bisect_right([t for t, _ in changes], tick) - 1
+    return changes[max(i, 0)][1]
+
+
 def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], tempo: float,
-               title: str, report: Report, end_tick: int | None = None) -> Song:
+               title: str, report: Report, end_tick: int | None = None,
+               tempos: list[tuple[int, float]] | None = None,
+               song_meter: Meter | None = None, end_exact: bool = False) -> Song:
     """The song, and into ``report`` everything placed or not. ``meters``: (tick, meter)
-    where each takes effect (also the same meter again: a bar starts there); the song's
-    meter is the first. ``end_tick``: where the song ends (default: after its last note)."""
-    meter = meters[0][1]
+    where each takes effect (also the same meter again: a bar starts there); each bar is a
+    block in its meter; the song's meter is ``song_meter`` (default: the first).
+    ``tempos``: (tick, BPM) where each takes effect: blocks are split there and have their
+    own tempo where it is not ``tempo`` (the song's). ``end_tick``: where the song ends
+    (default: after its last note); ``end_exact``: the last bar ends there too (a short
+    last block, as our MIDI files say), else it is a whole bar."""
+    meters = sorted(meters, key=lambda x: x[0])
+    meter = song_meter or meters[0][1]
+    tempos = sorted(tempos or [(0, tempo)], key=lambda x: x[0])
     end = max((p.tick for p in placings), default=0)
     if end_tick is not None:
         end = max(end, end_tick - 1)
     starts, lengths = bar_starts(meters, end)
     song = Song(title=title, meter=meter, tempo=tempo, blocks=[])
-    bar_steps = meter.bar_steps
-    # A bar longer than the song's meter allows (a meter change to a longer bar) is split.
+    cuts = sorted({t for t, _ in tempos if t > 0})
     b_starts = []
     for s, n in zip(starts, lengths):
-        steps = n // TICKS_PER_STEP
-        for k in range(0, steps, bar_steps):
-            b_starts.append(s + k * TICKS_PER_STEP)
-            song.blocks.append(Block(length=min(bar_steps, steps - k)))
+        m = _at(meters, s)
+        e = min(s + n, end_tick) if end_exact and end_tick is not None else s + n
+        edges = [s, *[c for c in cuts if s < c < e], e]
+        for a, b in zip(edges, edges[1:]):
+            steps = (b - a) // TICKS_PER_STEP
+            if steps <= 0:
+                continue
+            bpm = float(_at(tempos, a))
+            b_starts.append(a)
+            song.blocks.append(Block(length=steps, meter=None if m == meter else m,
+                                     tempo=None if bpm == tempo else bpm))
     order = sorted(placings, key=lambda p: (p.tick, -p.velocity, p.hitpoint))
     for p in order:
         tick = p.tick
@@ -149,14 +169,15 @@ def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], te
         local = tick - b_starts[bi]
         step = (local + 1) // TICKS_PER_STEP
         off = local - step * TICKS_PER_STEP
-        at = where(tick, starts, meter)
+        block_meter = song.meter_of(bi)
+        at = where(tick, starts, block_meter)
         block = song.blocks[bi]
         if step >= block.length:  # past the last bar (cannot happen: bars cover the end)
             report.issues.append(Issue(p.seconds, at, p.what, "after the song's end", p.sources))
             continue
-        if off and not meter.allows_offsets:
-            report.issues.append(Issue(p.seconds, at, p.what, f"a triplet third in {meter}",
-                                       p.sources))
+        if off and not block_meter.allows_offsets:
+            report.issues.append(Issue(p.seconds, at, p.what,
+                                       f"a triplet third in {block_meter}", p.sources))
             continue
         if (p.hitpoint, step) in block.notes:
             old = block.notes[(p.hitpoint, step)]
@@ -198,7 +219,7 @@ def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], te
 
 
 def _block_key(b: Block) -> tuple:
-    return (b.length, tuple(sorted(
+    return (b.length, b.meter, b.tempo, tuple(sorted(
         (h, s, n.velocity, n.offset, n.hand, n.grace, n.hihat) for (h, s), n in b.notes.items())))
 
 

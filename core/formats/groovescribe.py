@@ -260,14 +260,32 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
     kmap = KitMap(kit)
     bar_ticks = meter.bar_steps * 3
     problems: list[str] = []
-    notes = []  # (song tick, hid, note)
+    notes = []  # (tick of the groove, hid, note, block, tick of the song)
     start = 0
+    # One TimeSig and one Tempo per groove: blocks with their own are written in the song's
+    # (said in one line); notes past a bar of the song's meter cannot be written at all.
+    own: list[int] = []
+    past = 0
     for bi, b in enumerate(song.blocks):
-        if b.length != meter.bar_steps:
+        if b.meter is not None and b.meter != meter or b.tempo is not None \
+                and b.tempo != song.tempo:
+            own.append(bi)
+        elif b.length != meter.bar_steps:
             problems.append(f"block {bi + 1} is {b.length} steps, not a bar: padded with rests")
         for (hid, step), n in b.notes.items():
-            notes.append((bi * bar_ticks + step * 3 + n.offset, hid, n, bi))
+            if step * 3 + n.offset >= bar_ticks:
+                past += 1
+                continue
+            notes.append((bi * bar_ticks + step * 3 + n.offset, hid, n, bi,
+                          (start + step) * 3 + n.offset))
         start += b.length
+    if own:
+        which = sorted({f"{song.meter_of(i)} at {song.tempo_of(i):g} BPM" for i in own})
+        problems.append(
+            f"{len(own)} block(s) ({_block_list(own)}) have their own meter or tempo "
+            f"({', '.join(which)}): GrooveScribe has one TimeSig and Tempo per groove, written "
+            f"as {meter} at {round(song.tempo)} BPM"
+            + (f"; {past} note(s) past a bar of {meter} left out" if past else ""))
     # The division that holds every note, the coarsest such; when none does (1/32 steps
     # and triplets in one song), the one that holds the most, the rest listed.
     places = [t % bar_ticks for t, *_ in notes]
@@ -279,7 +297,7 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
     total = per * measures
     lines = {v: ["-"] * total for v in ("H", "S", "K", "T1", "T2", "T3", "T4", "Stickings")}
     planned = _planned_hands(song, kit) if stickings == "planned" else {}
-    for t, hid, n, bi in sorted(notes, key=lambda x: (x[0], x[1])):
+    for t, hid, n, bi, song_t in sorted(notes, key=lambda x: (x[0], x[1])):
         if t % unit:
             problems.append(f"block {bi + 1}: {hid} at tick {t % bar_ticks} is off the "
                             f"{div}-division grid: left out")
@@ -318,7 +336,7 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
                             f"at tick {t % bar_ticks}: left out")
             continue
         lines[voice][i] = letter
-        hand = (n.hand if stickings == "set" else planned.get((t, hid)) if stickings ==
+        hand = (n.hand if stickings == "set" else planned.get((song_t, hid)) if stickings ==
                 "planned" else None)
         if hand and ref.hitpoint.kind not in FOOT_KINDS:
             prev = lines["Stickings"][i]
@@ -341,6 +359,17 @@ def write(song: Song, kit, stickings: str = "set", base: str = GROOVESCRIBE_URL
     if any(c != "-" for c in lines["Stickings"]):
         q.append(f"Stickings={joined(lines['Stickings'])}")
     return base + "?" + "&".join(q), problems
+
+
+def _block_list(blocks: list[int]) -> str:
+    """0-based indices as "3, 5-7" (1-based)."""
+    runs: list[list[int]] = []
+    for i in blocks:
+        if runs and i == runs[-1][1] + 1:
+            runs[-1][1] = i
+        else:
+            runs.append([i, i])
+    return ", ".join(f"{a + 1}" if a == b else f"{a + 1}-{b + 1}" for a, b in runs)
 
 
 def _planned_hands(song: Song, kit) -> dict[tuple[int, str], str]:

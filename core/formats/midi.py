@@ -64,8 +64,10 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
     pmap = MAPS[name]
     label = "Roland TD-11 (Groove MIDI Dataset)" if name == "td11" else "General MIDI"
     report.remarks.append(f"pitch map: {label}")
-    _, meters = _meters(perf, path, report)
+    first_meter, meters = _meters(perf, path, report)
     tempo = _tempo(perf, report)
+    song_meter, tempo = _song_own(perf, first_meter, tempo)
+    tempos = _tempo_changes(perf, tempo, report)
     kmap = KitMap(kit)
     # Map every hit to a hitpoint (or report it).
     mapped = []
@@ -108,7 +110,11 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
                                 1 + {"flam": 1, "drag": 2}.get(grace or "", 0)))
     title = perf.title if perf.title and perf.title != "Midi Drums" else path.stem
     try:
-        song = build_song(kit, placings, meters, tempo, title, report)
+        # Our files (since they say the song's own tempo) end where the song ends.
+        end_tick = (round(perf.end_beats * TICKS_PER_QUARTER)
+                    if perf.ours and perf.song_text and perf.end_beats is not None else None)
+        song = build_song(kit, placings, meters, tempo, title, report, end_tick, tempos,
+                          song_meter, end_exact=end_tick is not None)
     except TooLong as exc:
         raise MidiError(f"too long to import: {exc}", path) from None
     assert report.placed + report.reported == report.notes_in, "a note was lost"
@@ -167,15 +173,61 @@ def _meters(perf, path, report) -> tuple[Meter, list[tuple[int, Meter]]]:
         m = Meter(num, den)
         if out and out[-1][0] == tick:
             out[-1] = (tick, m)
-        elif not out or out[-1][1] != m:
+        else:  # the same meter again is kept too: a bar starts there (after a short one)
             out.append((tick, m))
     if out[0][0] != 0:
         out.insert(0, (0, out[0][1]))
-    if len(out) > 1:
+    changes = [(t, m) for i, (t, m) in enumerate(out) if i and m != out[i - 1][1]]
+    if changes:
         report.remarks.append("meter changes: " + ", ".join(
-            f"{m} at beat {t / TICKS_PER_QUARTER + 1:g}" for t, m in out[1:])
-            + f" (the song is in {out[0][1]}; other bars become blocks of their own length)")
+            f"{m} at beat {t / TICKS_PER_QUARTER + 1:g}" for t, m in changes)
+            + f" (kept: the bars from each are blocks in that meter; the song is in "
+              f"{out[0][1]})")
     return out[0][1], out
+
+
+def _song_own(perf, meter: Meter, tempo: float) -> tuple[Meter, float]:
+    """The song's own meter and tempo: as our files say them (``SONG_PREFIX``), else the
+    first meter and the tempo held longest."""
+    if not perf.ours or not perf.song_text:
+        return meter, tempo
+    words = perf.song_text.split()
+    try:
+        i, j = words.index("tempo"), words.index("meter")
+        own_tempo, own_meter = float(words[i + 1]), Meter.parse(words[j + 1])
+    except (ValueError, IndexError):
+        return meter, tempo
+    lo, hi = TEMPO_RANGE
+    if (own_meter.numerator, own_meter.denominator) not in SUPPORTED_METERS \
+            or not lo <= own_tempo <= hi:
+        return meter, tempo
+    return own_meter, own_tempo
+
+
+def _tempo_changes(perf, song_tempo: float, report) -> list[tuple[int, float]]:
+    """(tick, BPM) where each tempo takes effect, from the first: the blocks are split at
+    them and each plays at its own. BPM to 0.01 (MIDI keeps microseconds per quarter); a
+    change off the 1/32 grid is moved to the nearest step (said in the report)."""
+    lo, hi = TEMPO_RANGE
+    out: list[tuple[int, float]] = []
+    moved = 0
+    for beats, bpm in perf.tempos:
+        t = beats * TICKS_PER_QUARTER
+        tick = round(t / 3) * 3
+        moved += abs(tick - t) > EXACT
+        bpm = min(hi, max(lo, round(bpm, 2)))
+        if abs(bpm - song_tempo) <= 0.01:  # the song's, as microseconds per quarter keep it
+            bpm = song_tempo
+        if out and out[-1][0] == tick:
+            out[-1] = (tick, bpm)
+        elif not out or out[-1][1] != bpm:
+            out.append((tick, bpm))
+    if not out or out[0][0] != 0:
+        out.insert(0, (0, song_tempo if not out else out[0][1]))
+    if moved:
+        report.remarks.append(f"{moved} tempo change(s) off the 1/32 grid: moved to the "
+                              "nearest step")
+    return out
 
 
 def _tempo(perf, report) -> float:
@@ -192,8 +244,9 @@ def _tempo(perf, report) -> float:
     distinct = sorted(set(used))
     if len(distinct) > 1:
         report.remarks.append(
-            f"{len(used) - 1} tempo changes ({distinct[0]:g}..{distinct[-1]:g} BPM): the song "
-            f"plays at {bpm:g} BPM throughout (one tempo per song); the grid follows the beats")
+            f"{len(used) - 1} tempo changes ({distinct[0]:g}..{distinct[-1]:g} BPM): kept, the "
+            f"blocks split at them, each at its tempo; the song's tempo is {bpm:g} BPM (held "
+            f"longest)")
     lo, hi = TEMPO_RANGE
     if not lo <= bpm <= hi:
         report.remarks.append(f"tempo {bpm:g} BPM is outside {lo:g}..{hi:g}: set to the limit")
@@ -252,8 +305,8 @@ def notes_of(song: Song, kit) -> tuple[list[OutNote], list[str]]:
     out: list[OutNote] = []
     skipped: list[str] = []
     start = 0
-    beats_per_s = song.tempo / 60.0
     for bi, block in enumerate(song.blocks):
+        beats_per_s = song.tempo_of(bi) / 60.0
         for (hid, step), note in sorted(block.notes.items(), key=lambda x: (x[0][1], x[0][0])):
             ref = refs.get(hid)
             pitch = kmap.pitch(hid, note.hihat) if ref is not None else None
@@ -281,10 +334,36 @@ def notes_of(song: Song, kit) -> tuple[list[OutNote], list[str]]:
     return out, skipped
 
 
+def changes_of(song: Song) -> tuple[list[tuple[float, float]], list[tuple[float, int, int]]]:
+    """The tempo changes (beats, BPM) and meter events (beats, num, den) after the song's
+    first: where a block's tempo differs from the block before, and where a block's meter
+    differs or the block before was shorter than its bar (a bar starts again there)."""
+    tempos: list[tuple[float, float]] = []
+    meters: list[tuple[float, int, int]] = []
+    start = 0
+    for bi, block in enumerate(song.blocks):
+        if bi:
+            beats = start * 3 / TICKS_PER_QUARTER
+            if song.tempo_of(bi) != song.tempo_of(bi - 1):
+                tempos.append((beats, song.tempo_of(bi)))
+            m, prev = song.meter_of(bi), song.meter_of(bi - 1)
+            if m != prev or song.blocks[bi - 1].length < prev.bar_steps:
+                meters.append((beats, m.numerator, m.denominator))
+        start += block.length
+    return tempos, meters
+
+
 def write(song: Song, kit, path: str | Path) -> list[str]:
-    """Export ``song`` as a type-0 General MIDI drum file (atomic). Returns warnings."""
+    """Export ``song`` as a type-0 General MIDI drum file (atomic): each block's tempo
+    and meter as tempo and time-signature changes, the song's own in a text event (so
+    the file imports back to the same song). Returns warnings."""
     notes, skipped = notes_of(song, kit)
-    data = write_file(path, notes, float(song.tempo),
-                      (song.meter.numerator, song.meter.denominator), song.title)
+    tempos, meters = changes_of(song)
+    m0 = song.meter_of(0) if song.blocks else song.meter
+    data = write_file(path, notes, song.tempo_of(0) if song.blocks else float(song.tempo),
+                      (m0.numerator, m0.denominator), song.title,
+                      tempo_changes=tempos, meter_changes=meters,
+                      song_text=f"tempo {float(song.tempo)!r} meter {song.meter}",
+                      end_beats=song.length_steps * 3 / TICKS_PER_QUARTER)
     write_bytes_atomic(path, data)
     return skipped

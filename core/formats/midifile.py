@@ -23,6 +23,9 @@ VELOCITY_LSB_CC = 88
 HIHAT_PLACE_CC = 16
 PER_NOTE_CCS = (VELOCITY_LSB_CC, HIHAT_PLACE_CC)
 MARKER = "drumtutor: CC 16 is the hi-hat stick place (0 bow, 127 edge)"
+# Our files also say the song's own tempo and meter (blocks may have their own, written as
+# tempo and meter changes): "drumtutor: song tempo 97 meter 4/4".
+SONG_PREFIX = "drumtutor: song "
 DEFAULT_TEMPO_US = 500000  # 120 BPM, MIDI's default
 
 
@@ -49,6 +52,8 @@ class Performance:
     meters: list[tuple[float, int, int]] = field(default_factory=list)  # (beats, num, den)
     title: str = ""
     ours: bool = False  # written by drumtutor (its marker text event)
+    song_text: str = ""  # our files: "tempo 97 meter 4/4" (the song's own, SONG_PREFIX)
+    end_beats: float | None = None  # where the track ends (its end_of_track)
     other_channels: int = 0  # notes that are not percussion (not channel 10)
 
     def bpm_at(self, beats: float) -> float:
@@ -111,6 +116,10 @@ def read(path: str | Path) -> Performance:
             perf.title = msg.name.strip()
         elif msg.type == "text" and msg.text == MARKER:
             perf.ours = True
+        elif msg.type == "text" and msg.text.startswith(SONG_PREFIX):
+            perf.song_text = msg.text[len(SONG_PREFIX):]
+        elif msg.type == "end_of_track":
+            perf.end_beats = max(perf.end_beats or 0.0, beats)
         elif msg.type == "control_change" and msg.control == HIHAT_PEDAL_CC:
             cc4[msg.channel] = msg.value
         elif msg.type == "control_change" and msg.control == HIHAT_PLACE_CC:
@@ -140,10 +149,15 @@ class OutNote:
 
 
 def write(path: str | Path, notes: list[OutNote], bpm: float, meter: tuple[int, int],
-          title: str, ticks_per_beat: int = 480, note_len: int = 60) -> bytes:
+          title: str, ticks_per_beat: int = 480, note_len: int = 60,
+          tempo_changes: list[tuple[float, float]] = (),
+          meter_changes: list[tuple[float, int, int]] = (),
+          song_text: str | None = None, end_beats: float | None = None) -> bytes:
     """A type-0 MIDI file: tempo, meter, track name and the notes on channel 10; each note
     lasts ``note_len`` ticks or until just before the next hit of its pitch. Returns the
-    bytes (the caller writes them atomically)."""
+    bytes (the caller writes them atomically). ``tempo_changes`` (beats, BPM) and
+    ``meter_changes`` (beats, num, den) after the first; ``song_text``: the song's own
+    tempo and meter (SONG_PREFIX); ``end_beats``: where the track ends."""
     import io
 
     import mido
@@ -157,6 +171,15 @@ def write(path: str | Path, notes: list[OutNote], bpm: float, meter: tuple[int, 
     msgs.append((0, 0, mido.MetaMessage("set_tempo", tempo=round(60e6 / bpm))))
     msgs.append((0, 0, mido.MetaMessage("time_signature", numerator=num, denominator=den,
                                         clocks_per_click=24, notated_32nd_notes_per_beat=8)))
+    if song_text:
+        msgs.append((0, 0, mido.MetaMessage("text", text=SONG_PREFIX + song_text)))
+    for beats, t_bpm in tempo_changes:
+        msgs.append((round(beats * tpb), 0, mido.MetaMessage("set_tempo",
+                                                             tempo=round(60e6 / t_bpm))))
+    for beats, n_, d_ in meter_changes:
+        msgs.append((round(beats * tpb), 0, mido.MetaMessage(
+            "time_signature", numerator=n_, denominator=d_, clocks_per_click=24,
+            notated_32nd_notes_per_beat=8)))
     next_same: dict[int, list[int]] = {}
     for t, n in timed:
         next_same.setdefault(n.pitch, []).append(t)
@@ -187,7 +210,8 @@ def write(path: str | Path, notes: list[OutNote], bpm: float, meter: tuple[int, 
     for t, _, msg in msgs:
         track.append(msg.copy(time=t - now))
         now = t
-    track.append(mido.MetaMessage("end_of_track", time=0))
+    end = round(end_beats * tpb) if end_beats is not None else now
+    track.append(mido.MetaMessage("end_of_track", time=max(0, end - now)))
     mf = mido.MidiFile(type=0, ticks_per_beat=tpb)
     mf.tracks.append(track)
     buf = io.BytesIO()

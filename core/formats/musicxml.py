@@ -22,7 +22,7 @@ from pathlib import Path
 from core.atomic import write_bytes_atomic
 from core.formats.drummap import KitMap
 from core.kit.catalog import FOOT_KINDS
-from core.song.model import Song
+from core.song.model import Meter, Song
 
 DIVISIONS = 24  # per quarter: our ticks
 # role, hitpoint name (or "*") -> display step, octave, notehead
@@ -75,10 +75,12 @@ class _Instruments:
             self.by_hid[ref.id] = (iid, step, octv, head, pitch)
 
 
-def _beats(song: Song) -> list[tuple[int, int]]:
-    """(start tick, length in ticks) of each beat of one bar."""
-    starts = [b * 3 for b in song.meter.beats]
-    bar = song.meter.bar_steps * 3
+def _beats(song: Song, meter: Meter | None = None) -> list[tuple[int, int]]:
+    """(start tick, length in ticks) of each beat of one bar (of ``meter``, a block's own;
+    default the song's)."""
+    meter = meter or song.meter
+    starts = [b * 3 for b in meter.beats]
+    bar = meter.bar_steps * 3
     return [(s, (starts[i + 1] if i + 1 < len(starts) else bar) - s)
             for i, s in enumerate(starts)]
 
@@ -130,18 +132,31 @@ def to_bytes(song: Song, kit, stickings: str = "planned") -> tuple[bytes, list[s
         _sub(mi, "midi-channel", 10)
         _sub(mi, "midi-unpitched", pitch + 1)
     part = _sub(root, "part", id="P1")
-    bar = song.meter.bar_steps * 3
     song_tick = 0
     for bi, block in enumerate(song.blocks):
         m = _sub(part, "measure", number=bi + 1)
+        # Each block a measure in its own meter, at its own tempo: a change is written
+        # where it happens (a time signature, a metronome mark with its sound tempo).
+        meter, tempo = song.meter_of(bi), song.tempo_of(bi)
+        bar = meter.bar_steps * 3
+        if bi and meter != song.meter_of(bi - 1):
+            t = _sub(_sub(m, "attributes"), "time")
+            _sub(t, "beats", meter.numerator)
+            _sub(t, "beat-type", meter.denominator)
+        if bi and tempo != song.tempo_of(bi - 1):
+            d = _sub(m, "direction", placement="above")
+            met = _sub(_sub(d, "direction-type"), "metronome")
+            _sub(met, "beat-unit", "quarter")
+            _sub(met, "per-minute", f"{tempo:g}")
+            _sub(d, "sound", tempo=f"{tempo:g}")
         if bi == 0:
             at = _sub(m, "attributes")
             _sub(at, "divisions", DIVISIONS)
             key = _sub(at, "key")
             _sub(key, "fifths", 0)
             t = _sub(at, "time")
-            _sub(t, "beats", song.meter.numerator)
-            _sub(t, "beat-type", song.meter.denominator)
+            _sub(t, "beats", meter.numerator)
+            _sub(t, "beat-type", meter.denominator)
             clef = _sub(at, "clef")
             _sub(clef, "sign", "percussion")
             _sub(clef, "line", 2)
@@ -149,9 +164,9 @@ def to_bytes(song: Song, kit, stickings: str = "planned") -> tuple[bytes, list[s
             dt = _sub(d, "direction-type")
             met = _sub(dt, "metronome")
             _sub(met, "beat-unit", "quarter")
-            _sub(met, "per-minute", f"{song.tempo:g}")
-            _sub(d, "sound", tempo=f"{song.tempo:g}")
-        if block.length != song.meter.bar_steps:
+            _sub(met, "per-minute", f"{tempo:g}")
+            _sub(d, "sound", tempo=f"{tempo:g}")
+        if block.length != meter.bar_steps:
             problems.append(f"block {bi + 1} is {block.length} steps, not a bar: written as a "
                             "full bar, rests at its end")
         by_tick: dict[int, list[tuple[str, object]]] = {}
@@ -166,7 +181,7 @@ def to_bytes(song: Song, kit, stickings: str = "planned") -> tuple[bytes, list[s
             _sub(note, "duration", bar)
             _sub(note, "voice", 1)
         else:
-            for b0, blen in _beats(song):
+            for b0, blen in _beats(song, meter):
                 _write_beat(m, b0, blen, by_tick, ins, refs, hands, song_tick, problems)
         song_tick += block.length * 3
     ET.indent(root)
