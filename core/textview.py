@@ -48,22 +48,23 @@ def block_grid_lines(kit: Kit, song: Song, index: int, sticking: dict | None = N
     its velocity as . : o O @ (soft to hard) and its offset as < or > after it.
     ``sticking``: {(hid, step): "R"|"L"|...} shown in a line under the grid."""
     block: Block = song.blocks[index]
-    steps_per_beat = 8 * 4 // song.meter.denominator
+    meter = song.meter_of(index)  # the block's own, else the song's
+    beats = {b: i + 1 for i, b in enumerate(meter.beats)}
     hids = kit.hitpoint_ids()
     width = max((len(h) for h in hids), default=8)
 
     def cells(render) -> str:
         out = []
         for s in range(block.length):
-            if s and s % steps_per_beat == 0:
+            if s and s in beats:
                 out.append("|")
             out.append(render(s))
         return "".join(out)
 
-    header = " " * width + "  " + cells(
-        lambda s: str(s // steps_per_beat + 1) if s % steps_per_beat == 0 else " ")
+    header = " " * width + "  " + cells(lambda s: str(beats[s]) if s in beats else " ")
     lines = [f"block {index + 1}/{len(song.blocks)}: {block.name or ''} "
-             f"({block.length} × 1/32, {song.meter}, {song.tempo:g} BPM)".replace(":  (", ": ("),
+             f"({block.length} × 1/32, {meter}, {song.tempo_of(index):g} BPM)"
+             .replace(":  (", ": ("),
              header]
     for hid in hids:
         row = song.row(hid)

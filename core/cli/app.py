@@ -177,7 +177,8 @@ def _print_text(kit, song, warnings) -> int:
         print(f"warning: {w}", file=sys.stderr)
     print("\n".join(kit_tree_lines(kit)))
     print()
-    print(f"song: {song.title} — {song.meter}, {song.tempo:g} BPM, {len(song.blocks)} blocks")
+    print(f"song: {song.title} — {song.meter}, {song.tempo:g} BPM, {len(song.blocks)} blocks"
+          f"{song.block_changes_text()}")
     for i in range(len(song.blocks)):
         print()
         print("\n".join(block_grid_lines(kit, song, i)))

@@ -37,7 +37,7 @@ def describe(path: str) -> tuple[str, list[DrumtutorError]]:
     s = sl.song
     notes = sum(len(b.notes) for b in s.blocks)
     return (f"ok: song {s.title!r}, {s.meter} at {s.tempo:g} BPM, {len(s.blocks)} blocks, "
-            f"{notes} notes, kit {sl.kit.name!r}"), sl.warnings
+            f"{notes} notes, kit {sl.kit.name!r}{s.block_changes_text()}"), sl.warnings
 
 
 def run(args) -> int:

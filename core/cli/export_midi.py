@@ -25,5 +25,6 @@ def run(args: argparse.Namespace) -> int:
     skipped = exporting.write(args.output, lambda: midi.write(song, kit, args.output))
     exporting.warn(args.song, skipped)
     n = sum(len(b.notes) for b in song.blocks) - len(skipped)
-    print(f"{args.output}: {n} notes, {song.meter}, {song.tempo:g} BPM")
+    print(f"{args.output}: {n} notes, {song.meter}, {song.tempo:g} BPM"
+          f"{song.block_changes_text()}")
     return 0

@@ -175,5 +175,5 @@ def _save(song, kit, report, lines, args) -> int:
     for line in [*lines, *(f"warning: {w}" for w in warnings), *report.lines(args.verbose)]:
         print(line)
     print(f"{args.output}: {len(song.blocks)} blocks, {song.meter}, {song.tempo:g} BPM, "
-          f"kit {song.kit_ref}")
+          f"kit {song.kit_ref}{song.block_changes_text()}")
     return 0

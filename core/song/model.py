@@ -173,6 +173,22 @@ class Song:
         """Does any block carry its own meter or tempo (a file of format_version 3)?"""
         return any(b.meter is not None or b.tempo is not None for b in self.blocks)
 
+    def block_changes_text(self) -> str:
+        """What the blocks change, for a one-line summary: "" when none does, else e.g.
+        "; blocks in their own meter: 2 × 6/8, 1 × 7/8; tempos 90..120 BPM"."""
+        from collections import Counter
+
+        meters = Counter(str(b.meter) for b in self.blocks
+                         if b.meter is not None and b.meter != self.meter)
+        tempos = sorted({self.tempo_of(i) for i in range(len(self.blocks))})
+        out = ""
+        if meters:
+            out += "; blocks in their own meter: " + ", ".join(
+                f"{n} × {m}" for m, n in sorted(meters.items()))
+        if len(tempos) > 1:
+            out += f"; tempos {tempos[0]:g}..{tempos[-1]:g} BPM"
+        return out
+
     def step_seconds(self, tempo: float | None = None) -> float:
         """Duration of one 1/32 step at ``tempo`` BPM (the beat is the quarter note); a song
         whose blocks have tempos of their own is timed by ``core.tempomap`` instead."""
