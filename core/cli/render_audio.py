@@ -20,7 +20,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.wav",
                    help="WAV file to write (atomically)")
     p.add_argument("--tempo", type=float, default=None, metavar="BPM",
-                   help="tempo (default: the song's)")
+                   help="tempo (default: the song's); blocks with a tempo of their own "
+                        "scale with it")
     p.add_argument("--block", type=int, default=None, metavar="N",
                    help="render only this block (counted from 1), looped --loops times")
     p.add_argument("--loops", type=int, default=1, metavar="K",

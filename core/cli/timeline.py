@@ -8,7 +8,8 @@ def register(sub) -> None:
     p = sub.add_parser("timeline", help="print every stroke of a song with its time")
     p.add_argument("song", metavar="SONG")
     p.add_argument("--json", action="store_true", help="one JSON object (default: a table)")
-    p.add_argument("--tempo", type=float, help="play at this tempo (BPM) instead")
+    p.add_argument("--tempo", type=float, help="play at this tempo (BPM: the song's; blocks with a tempo of their "
+                        "own scale with it) instead")
     p.add_argument("--block", type=int, help="only this block (1-based), looped")
     p.add_argument("--loops", type=int, default=1, help="times to play (with --block: the block)")
     p.add_argument("--planner", choices=["natural", "thesis"],
@@ -36,11 +37,13 @@ def run(args) -> int:
                "strokes": [{"time": s.time, "hitpoint": s.hitpoint, "role": s.role,
                             "limb": s.limb, "velocity": s.velocity, "kind": s.kind,
                             "block": s.block + 1, "step": s.step, "offset": s.offset,
-                            "set": s.set_hand is not None, "grace": s.grace}
+                            "set": s.set_hand is not None, "grace": s.grace,
+                            "accent": s.accent}
                            for s in ss]}
         print(json.dumps(doc, indent=1))
         return 0
-    print(f"{song.title}: {len(ss)} strokes, {length:.3f} s at {tempo:g} BPM")
+    print(f"{song.title}: {len(ss)} strokes, {length:.3f} s at {tempo:g} BPM"
+          f"{song.block_changes_text()}")
     if any(s.set_hand or s.grace for s in ss):
         print("limb*: the hand set in the song; g: a grace note")
     print(f"{'time s':>9}  {'block':>5} {'step':>5}  {'hitpoint':<18} {'limb':<4} vel")

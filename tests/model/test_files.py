@@ -157,7 +157,7 @@ BROKEN_SONGS = [
     ("velocity out of range", lambda s: s.replace('"8:100"', '"8:200"'),
      'blocks[0].notes."snare/head"[0]', "velocity 200"),
     ("offset in 3/4", lambda s: s.replace('"4/4"', '"3/4"').replace("length = 32", "length = 24")
-     .replace('"8:100"', '"8+:100"'), 'blocks[0].notes."snare/head"[0]', "4/4 only"),
+     .replace('"8:100"', '"8+:100"'), 'blocks[0].notes."snare/head"[0]', "not in 3/4"),
     ("note on a missing hitpoint", lambda s: s.replace('"snare/head"', '"tom9/head"'),
      'blocks[0].notes."tom9/head"', "no hitpoint tom9/head"),
     ("missing kit", lambda s: s.replace("{kit}", "nowhere/none.toml"), "kit",
