@@ -295,6 +295,7 @@ class DrumtutorApp(App):
         says whose they are)."""
         song = self.doc.song
         i = min(max(self.grid.block, 0), len(song.blocks) - 1)
+        self._header_block = self.grid.block  # a cursor move to another block redraws it
         text = f"{song.tempo_of(i):g} BPM {song.meter_of(i)}"
         b = song.blocks[i]
         return text + (f" (block {i + 1})" if b.meter is not None or b.tempo is not None else "")
@@ -563,8 +564,7 @@ class DrumtutorApp(App):
     def cursor_moved(self) -> None:
         self._request_frame()
         if self.grid.block != getattr(self, "_header_block", None):
-            self._header_block = self.grid.block  # the header shows the block's meter
-            self.refresh_header()
+            self.refresh_header()  # the header shows the block's meter and tempo
 
     # ---- transport ----------------------------------------------------------------------
     def action_play(self) -> None:

@@ -202,6 +202,14 @@ class SongGrid(Widget, can_focus=True):
         if not song.meter_of(self.block).allows_offsets:
             self.note_offset = 0
 
+    def _offer_offsets(self) -> None:
+        """The block's meter decides whether , . are offered; the footer is redrawn only
+        when that changes (a bindings refresh recomposes it whole)."""
+        offsets = self.meter.allows_offsets
+        if offsets != getattr(self, "_offsets_offered", True):
+            self._offsets_offered = offsets
+            self.refresh_bindings()
+
     @property
     def meter(self) -> Meter:
         """The cursor's block's meter (its own, else the song's)."""
@@ -221,6 +229,7 @@ class SongGrid(Widget, can_focus=True):
             self.row = hids.index(self._hid)
         self.clamp()
         self._hid = self.cursor_hid()
+        self._offer_offsets()  # an undo may have changed the block's meter
 
     def cursor_hid(self) -> str | None:
         hids = self.hids()
@@ -287,7 +296,7 @@ class SongGrid(Widget, can_focus=True):
         self.clamp()
         self._hid = self.cursor_hid()
         self.redraw()
-        self.refresh_bindings()  # the block's meter decides whether , . are offered
+        self._offer_offsets()
         self.call_after_refresh(self._show_cursor)
         self.app.cursor_moved()
 

@@ -7,6 +7,7 @@ Shared by the importers: each turns its file into ``Placing`` notes (an integer 
 from __future__ import annotations
 
 import bisect
+import itertools
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -154,7 +155,7 @@ def build_song(kit, placings: list[Placing], meters: list[tuple[int, Meter]], te
         m = _at(meters, s)
         e = min(s + n, end_tick) if end_exact and end_tick is not None else s + n
         edges = [s, *[c for c in cuts if s < c < e], e]
-        for a, b in zip(edges, edges[1:]):
+        for a, b in itertools.pairwise(edges):
             steps = (b - a) // TICKS_PER_STEP
             if steps <= 0:
                 continue

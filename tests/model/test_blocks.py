@@ -12,7 +12,7 @@ import pytest
 
 from core.document import KEEP, AddBlock, Document, EditRefused, SetBlock, SetMeter
 from core.errors import Problems
-from core.song.files import SongFileError, load_song, parse_song, save_song, song_to_toml
+from core.song.files import load_song, parse_song, save_song, song_to_toml
 from core.song.model import Block, Meter, Note, Song
 from core.tempomap import TempoMap, played_tempos
 from core.timeline import length_seconds, strokes

@@ -95,19 +95,19 @@ async def test_a_four_four_song_with_a_six_eight_section_by_keys(rock, tmp_path,
         for blk, bpm in zip(s.blocks, played_tempos(s)):
             want += [t0 + st * 60.0 / bpm / 8 for (_, st) in sorted(blk.notes, key=lambda k: k[1])]
             t0 += blk.length * 60.0 / bpm / 8
-        assert t0 == 4.0  # 2 bars of 4/4 at 120 (1 s each), 2 of 6/8 at 90 (1 s each)
+        assert t0 == 8.0  # 2 bars of 4/4 at 120 (2 s each), 2 of 6/8 at 90 (2 s each)
         onsets = sorted(tr._prog.song.onset.tolist())
         assert onsets == sorted(round(t * RATE) for t in want)
         while app.grid.block:
             await pilot.press("p")
         await pilot.press("home", "f5")
         assert tr.playing
-        stream = np.concatenate([tr.render(1024) for _ in range(int(4.5 * RATE / 1024))])
+        stream = np.concatenate([tr.render(1024) for _ in range(int(8.5 * RATE / 1024))])
         from core.audio.render import render, to_output
 
         offline = to_output(render(tr.bank, tr.score).audio)
         n = min(len(stream), len(offline))
-        assert n > 4 * RATE and np.array_equal(stream[:n], offline[:n])
+        assert n >= 8 * RATE and np.array_equal(stream[:n], offline[:n])
         await pilot.press("f5")
 
         await pilot.press("f12")
