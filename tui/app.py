@@ -71,6 +71,7 @@ class DrumtutorApp(App):
     .narrow ViewPane { display: none; }
     .narrow.show-view #editors { display: none; }
     .narrow.show-view ViewPane { display: block; width: 1fr; border-left: none; }
+    .no-view ViewPane, .narrow.show-view.no-view ViewPane { display: none; }
     .short .keys { display: none; }
     #status { height: 1; padding: 0 1; background: $panel; }
     #status.error { color: $error; text-style: bold; }
@@ -93,6 +94,7 @@ class DrumtutorApp(App):
         Binding("f4", "count_in", "count-in", priority=True),
         Binding("question_mark", "help", "keys"),
         Binding("V", "toggle_view", "view", show=False),
+        Binding("G", "graphics", "graphics", show=False),
         Binding("ctrl+q", "quit_app", "quit", priority=True),
         Binding("v", "camera", "camera", show=False),
         Binding("ctrl+left", f"orbit({-ORBIT_STEP}, 0)", "orbit", show=False),
@@ -337,7 +339,7 @@ class DrumtutorApp(App):
 
     def action_toggle_view(self) -> None:
         """In a narrow terminal: the 3D view instead of the editor, and back."""
-        if self.view is None:
+        if self.view is None or self.graphics == "none":
             self.status("no 3D view (--graphics none)", error=True)
             return
         if not self.has_class("narrow"):
@@ -347,6 +349,50 @@ class DrumtutorApp(App):
         showing = self.has_class("show-view")
         self.status("the 3D view (V: back to the editor)" if showing else "the editor")
         self._request_frame()
+
+    def action_graphics(self) -> None:
+        """G: the view's next protocol of those the terminal offers (tui/graphics_modes)."""
+        from tui.graphics_modes import NAMES, cycle, next_mode
+
+        mode = next_mode(self.graphics_setup, self.graphics)
+        self.set_graphics(mode)
+        others = " → ".join(NAMES[m] for m in cycle(self.graphics_setup, mode))
+        self.status(f"view: {NAMES[mode]} (G cycles: {others})")
+
+    def set_graphics(self, mode: str) -> None:
+        """Switch the view's protocol while running; ``none`` hides the view (a kitty
+        image deleted first) and gives the editors the width; from ``none`` it comes
+        back (made now if the app started without one)."""
+        if mode == self.graphics:
+            return
+        view = self.view
+        editors = self.main_screen.query_one("#editors")
+        self.graphics = mode
+        if mode == "none":
+            if view is not None:
+                view.hide()
+            self.remove_class("show-view")
+            self.add_class("no-view")
+            editors.add_class("wide")
+            return
+        self.remove_class("no-view")
+        editors.remove_class("wide")
+        if view is not None:
+            view.show(mode)
+            self.call_after_refresh(self._request_frame)
+            return
+        from dataclasses import replace
+
+        from core.render.encode.detect import Graphics
+
+        setup = replace(self.graphics_setup or Graphics(mode), mode=mode)
+        self.main_screen.query_one("#main").mount(ViewPane(
+            self._pose_at, id="view", figure=self.figure, graphics=setup,
+            **self.view_options))
+        if self.deriver is not None and self.deriver.on_performance is None:
+            self.deriver.on_performance = self._post("performance")  # the drummer's motion
+            self._derive()
+        self.call_after_refresh(self._start_view)
 
     # ---- editing ------------------------------------------------------------------------
     def apply(self, cmd: Command) -> bool:

@@ -17,6 +17,8 @@ EVERYWHERE = [
     ("v, ctrl+arrows, F7 / F8", ("next camera (front, drummer, left, right, top), orbit, "
                                 "zoom out / in")),
     ("V", "in a narrow terminal: the 3D view instead of the editor, and back"),
+    ("G", ("the view's protocol: the next the terminal offers (kitty, sixel, half-blocks), "
+           "then none (no view) and round again")),
 ]
 
 PRACTICE = [

@@ -291,6 +291,22 @@ class ViewPane(Widget):
         self.budget = self._new_budget()
         self._reconfigure(self._cells_now())
 
+    def hide(self) -> None:
+        """No view (the app's G key to none): the kitty image is deleted (the terminal
+        keeps it until told), a sixel is painted over by the editors taking its place,
+        and nothing is rendered for the pane meanwhile."""
+        if self.mode == "kitty":
+            self._delete_image()
+        self._last_payload = None
+        self._pending = None
+
+    def show(self, mode: str) -> None:
+        """Back from none, in ``mode``: the cells for it and a frame at once."""
+        if mode != self.mode:
+            self.set_mode(mode)
+        else:
+            self._reconfigure(self._cells_now())
+
     def _delete_image(self) -> None:
         ids = sorted({self.image_id, *self._direct_ids}, key=lambda i: i == self.image_id)
         cmd = "".join(kitty.delete(i) for i in ids)
@@ -301,8 +317,8 @@ class ViewPane(Widget):
         (the newest time wins)."""
         if self.worker is None:
             return
-        if not (self.size.width and self.size.height):  # no room for the view (a narrow
-            if self.share is not None:                   # terminal): render for viewers only
+        if not (self.size.width and self.size.height and self.display):  # no room (narrow
+            if self.share is not None:  # terminal, or no view): render for viewers only
                 self.share.request(t)
             return
         now = time.monotonic()

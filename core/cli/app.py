@@ -140,7 +140,7 @@ def view_settings(graphics: str | None, max_fps: float | None, low_bandwidth: bo
             # Kitty images by placeholders where the terminal draws them (always in tmux).
             setup = Graphics(wanted, found.cell, bool(env.get("TMUX")), "chosen",
                              found.placeholders if found.mode == "kitty"
-                             else bool(env.get("TMUX")))
+                             else bool(env.get("TMUX")), offered=found.offered)
     if setup.mode in ("kitty", "sixel") or wanted is None:
         notices.append(f"view: {setup.mode} ({setup.why})")
     return setup, {"max_fps": max_fps, "low_bandwidth": low_bandwidth}

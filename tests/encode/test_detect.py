@@ -122,3 +122,14 @@ def test_query_on_a_pty_reads_the_answer_or_times_out(reply):
     finally:
         os.close(slave)
         os.close(master)
+
+
+def test_what_the_terminal_offers_is_kept_for_switching_at_run_time():
+    """The app's G key cycles through the protocols the terminal offers: all of them."""
+    assert _choice("kitty").offered == ("kitty",)
+    assert _choice("xterm-vt340").offered == ("sixel",)
+    assert _choice("xterm").offered == () and _choice("none").offered == ()
+    both = _choice("tmux-passthrough", {"client_termname": "xterm-kitty",
+                                        "client_termfeatures": "256,RGB,sixel"})
+    assert (both.mode, both.offered) == ("kitty", ("kitty", "sixel"))
+    assert _choice("tmux", {"client_termname": "xterm-kitty"}).offered == ()

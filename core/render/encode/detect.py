@@ -54,13 +54,16 @@ class Answers:
 class Graphics:
     """The choice: ``mode``; ``passthrough`` wraps image commands for tmux; ``cell`` is
     the pixel size of a cell; ``why`` says how it was chosen (shown in the status line);
-    ``placeholders``: kitty images placed by Unicode placeholders (else directly)."""
+    ``placeholders``: kitty images placed by Unicode placeholders (else directly);
+    ``offered``: every image protocol the terminal offers, best first (the app's key
+    that switches the protocol cycles through these, half-blocks and none)."""
 
     mode: str
     cell: tuple[int, int] = DEFAULT_CELL
     passthrough: bool = False
     why: str = ""
     placeholders: bool = True
+    offered: tuple[str, ...] = ()
 
 
 def parse_answers(data: bytes) -> Answers:
@@ -99,12 +102,16 @@ def choose(answers: Answers | None, env: dict[str, str], cell: tuple[int, int] =
         outer = info.get("client_termname", "")
         features = info.get("client_termfeatures", "").split(",")
         termtype = info.get("client_termtype", "")  # XTVERSION's answer (tmux 3.3+)
-        if passthrough and ("kitty" in outer or "ghostty" in outer) and (
-                not termtype or kitty.placeholders_supported(termtype)):
+        sixel = "sixel" in features or (answers is not None and answers.sixel)
+        kitty_through = passthrough and ("kitty" in outer or "ghostty" in outer) and (
+            not termtype or kitty.placeholders_supported(termtype))
+        offered = (("kitty",) if kitty_through else ()) + (("sixel",) if sixel else ())
+        if kitty_through:
             # Only Unicode placeholders keep an image in its pane through tmux.
-            return Graphics("kitty", cell, True, f"tmux passthrough to {outer}")
-        if "sixel" in features or (answers is not None and answers.sixel):
-            return Graphics("sixel", cell, False, "tmux draws sixel")
+            return Graphics("kitty", cell, True, f"tmux passthrough to {outer}",
+                            offered=offered)
+        if sixel:
+            return Graphics("sixel", cell, False, "tmux draws sixel", offered=offered)
         why = ("tmux: allow-passthrough is off" if not passthrough else
                f"tmux: {termtype} draws no Unicode placeholders (kitty 0.28 does)"
                if ("kitty" in outer or "ghostty" in outer) else
@@ -112,15 +119,16 @@ def choose(answers: Answers | None, env: dict[str, str], cell: tuple[int, int] =
         return Graphics("halfblock", cell, False, why)
     if answers is None:
         return Graphics("halfblock", cell, False, "the terminal did not answer")
+    offered = (("kitty",) if answers.kitty else ()) + (("sixel",) if answers.sixel else ())
     if answers.kitty:
         if kitty.placeholders_supported(answers.version):
             return Graphics("kitty", cell, False,
-                            "the terminal answers the kitty graphics query")
+                            "the terminal answers the kitty graphics query", offered=offered)
         return Graphics("kitty", cell, False, "the terminal answers the kitty graphics query; "
                         f"{answers.version or 'it does not say its version'}: direct "
-                        "placement", placeholders=False)
+                        "placement", placeholders=False, offered=offered)
     if answers.sixel:
-        return Graphics("sixel", cell, False, "the terminal reports sixel")
+        return Graphics("sixel", cell, False, "the terminal reports sixel", offered=offered)
     return Graphics("halfblock", cell, False, "no image protocol offered")
 
 
