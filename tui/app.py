@@ -27,6 +27,8 @@ from core.errors import DrumtutorError
 from core.kit.files import kit_to_toml
 from core.kit.model import ROOT_ID
 from core.motion.pose import ScenePose
+from core.song.model import TICKS_PER_STEP
+from core.tempomap import TempoMap
 from tui.derive import Deriver, Job
 from tui.files import Files, QuitScreen, is_template
 from tui.keys import SONG_KEYS
@@ -71,6 +73,7 @@ class DrumtutorApp(App):
     .narrow ViewPane { display: none; }
     .narrow.show-view #editors { display: none; }
     .narrow.show-view ViewPane { display: block; width: 1fr; border-left: none; }
+    .no-view ViewPane, .narrow.show-view.no-view ViewPane { display: none; }
     .short .keys { display: none; }
     #status { height: 1; padding: 0 1; background: $panel; }
     #status.error { color: $error; text-style: bold; }
@@ -93,6 +96,7 @@ class DrumtutorApp(App):
         Binding("f4", "count_in", "count-in", priority=True),
         Binding("question_mark", "help", "keys"),
         Binding("V", "toggle_view", "view", show=False),
+        Binding("G", "graphics", "graphics", show=False),
         Binding("ctrl+q", "quit_app", "quit", priority=True),
         Binding("v", "camera", "camera", show=False),
         Binding("ctrl+left", f"orbit({-ORBIT_STEP}, 0)", "orbit", show=False),
@@ -289,6 +293,16 @@ class DrumtutorApp(App):
         if error:
             self.bell()
 
+    def _block_tempo_meter(self) -> str:
+        """The cursor's block's tempo and meter (a block may have its own: then "block N"
+        says whose they are)."""
+        song = self.doc.song
+        i = min(max(self.grid.block, 0), len(song.blocks) - 1)
+        self._header_block = self.grid.block  # a cursor move to another block redraws it
+        text = f"{song.tempo_of(i):g} BPM {song.meter_of(i)}"
+        b = song.blocks[i]
+        return text + (f" (block {i + 1})" if b.meter is not None or b.tempo is not None else "")
+
     def refresh_header(self) -> None:
         """One line, most important first; a long title is elided so the rest stays."""
         song, kit = self.doc.song, self.doc.kit
@@ -302,7 +316,7 @@ class DrumtutorApp(App):
             name = "(not saved yet)"
         parts = [
             ("● modified" if self.doc.dirty else "", Style(color="#ff8787", bold=True)),
-            (f"{song.tempo:g} BPM {song.meter}", Style()),
+            (self._block_tempo_meter(), Style()),
             (self.practice.header_text(), Style(color="#5fff5f", bold=True)),
             ("song editor" if self.mode == "song" else "kit editor", Style(color="#87d7ff")),
             (f"kit: {kit.name}", Style()),
@@ -337,7 +351,7 @@ class DrumtutorApp(App):
 
     def action_toggle_view(self) -> None:
         """In a narrow terminal: the 3D view instead of the editor, and back."""
-        if self.view is None:
+        if self.view is None or self.graphics == "none":
             self.status("no 3D view (--graphics none)", error=True)
             return
         if not self.has_class("narrow"):
@@ -347,6 +361,50 @@ class DrumtutorApp(App):
         showing = self.has_class("show-view")
         self.status("the 3D view (V: back to the editor)" if showing else "the editor")
         self._request_frame()
+
+    def action_graphics(self) -> None:
+        """G: the view's next protocol of those the terminal offers (tui/graphics_modes)."""
+        from tui.graphics_modes import NAMES, cycle, next_mode
+
+        mode = next_mode(self.graphics_setup, self.graphics)
+        self.set_graphics(mode)
+        others = " → ".join(NAMES[m] for m in cycle(self.graphics_setup, mode))
+        self.status(f"view: {NAMES[mode]} (G cycles: {others})")
+
+    def set_graphics(self, mode: str) -> None:
+        """Switch the view's protocol while running; ``none`` hides the view (a kitty
+        image deleted first) and gives the editors the width; from ``none`` it comes
+        back (made now if the app started without one)."""
+        if mode == self.graphics:
+            return
+        view = self.view
+        editors = self.main_screen.query_one("#editors")
+        self.graphics = mode
+        if mode == "none":
+            if view is not None:
+                view.hide()
+            self.remove_class("show-view")
+            self.add_class("no-view")
+            editors.add_class("wide")
+            return
+        self.remove_class("no-view")
+        editors.remove_class("wide")
+        if view is not None:
+            view.show(mode)
+            self.call_after_refresh(self._request_frame)
+            return
+        from dataclasses import replace
+
+        from core.render.encode.detect import Graphics
+
+        setup = replace(self.graphics_setup or Graphics(mode), mode=mode)
+        self.main_screen.query_one("#main").mount(ViewPane(
+            self._pose_at, id="view", figure=self.figure, graphics=setup,
+            **self.view_options))
+        if self.deriver is not None and self.deriver.on_performance is None:
+            self.deriver.on_performance = self._post("performance")  # the drummer's motion
+            self._derive()
+        self.call_after_refresh(self._start_view)
 
     # ---- editing ------------------------------------------------------------------------
     def apply(self, cmd: Command) -> bool:
@@ -560,6 +618,8 @@ class DrumtutorApp(App):
 
     def cursor_moved(self) -> None:
         self._request_frame()
+        if self.grid.block != getattr(self, "_header_block", None):
+            self.refresh_header()  # the header shows the block's meter and tempo
 
     # ---- transport ----------------------------------------------------------------------
     def action_play(self) -> None:
@@ -588,7 +648,8 @@ class DrumtutorApp(App):
         song = self.doc.song
         grid = self.grid
         tempo = self.transport.tempo if self.transport is not None else song.tempo
-        return (song.block_start_step(grid.block) + grid.step) * song.step_seconds(tempo)
+        return TempoMap.of_song(song, tempo).seconds(
+            (song.block_start_step(grid.block) + grid.step) * TICKS_PER_STEP)
 
     def play_position(self) -> tuple[int, int] | None:
         """(block, step) heard now, or None when stopped."""
@@ -596,7 +657,7 @@ class DrumtutorApp(App):
         if tr is None or not tr.playing:
             return None
         song = self.doc.song
-        step = int(tr.position_seconds() / song.step_seconds(tr.tempo) + 1e-9)
+        step = int(tr.position_ticks() / TICKS_PER_STEP + 1e-9)
         span = tr.loop_span
         if step < 0 or (span is not None and step < song.block_start_step(span[0])):
             return None  # counting in (before the song's or the loop's first step)
@@ -626,7 +687,7 @@ class DrumtutorApp(App):
         if tr is not None and tr.playing:
             # The drummer's performance is built at the song's tempo; the transport may
             # play slower (practice speed, trainer): the place in ticks is the same.
-            return max(0.0, tr.position_ticks() * self.doc.song.step_seconds() / 3)
+            return max(0.0, TempoMap.of_song(self.doc.song).seconds(tr.position_ticks()))
         return self.grid.cursor_seconds()
 
     def _request_frame(self) -> None:
