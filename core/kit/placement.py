@@ -6,8 +6,11 @@ Shapes are the catalog's, as ``core.motion.collide`` and the renderer read them:
 a capped cylinder of its diameter and depth along its axis, a cymbal a thin disc, a stand's
 tube a thin cylinder. Two shapes overlap when a point of one's surface lies within
 ``CLEARANCE`` of the other (surface points every few cm; the clearance covers the gaps).
-The drummer is the catalog's ``[seat]`` figure (shoulders, torso, thighs), so the search
-needs no IK: it is a kit-model rule, cheap enough to run on every add.
+The drummer is the catalog's ``[seat]`` figure (shoulders, torso, thighs, calves to the
+pedals) and the way a stick and hand come to each hitpoint (a stick rising from it toward
+the nearer shoulder, then the hand and forearm), so the search needs no IK: it is a
+kit-model rule, cheap enough to run on every add. It is a proxy: check-motion (the IK and
+the collision model of ``core.motion``) is what says a place is playable.
 """
 from __future__ import annotations
 
@@ -416,7 +419,7 @@ class _Problem:
                 into = -np.minimum.reduceat(_sd(self.access_pts, s), self.access_starts)
                 i = int(np.argmax(into))
                 if into[i] > short:
-                    short, blocker = float(into[i]), f"the way to {self.access_owner[i]}"
+                    short, blocker = float(into[i]), f"way:{self.access_owner[i]}"
         mine_acc = []
         lo, hi = self.reach
         far, heights, reaches = 0.0, [], []
@@ -434,7 +437,7 @@ class _Problem:
             if acc.radius > 0.02:  # the hand also passes its own drum's rim
                 g = max([g] + [-float(_sd(pts, o).min()) for o in own])
             if g > short:
-                short, blocker = g, "the way to it"
+                short, blocker = g, "own way"
         if far > 0 and far > short:
             blocker = "reach"
         short += max(far, 0.0)
@@ -509,14 +512,25 @@ def place_part(kit: Kit, part_id: str) -> str:
     short, _, blocker, x = best
     if short > 1e-9:
         prob.set(x0)
-        why = ("its hitpoints are out of reach of the seat" if blocker == "reach"
-               else f"{blocker} is in the way" if blocker not in ("_drummer", "_throne")
-               else "the drummer is in the way")
+        why = _why(blocker)
         ranges = ", ".join(f"{d.part} {d.field[:3]} {'xyz'[d.axis]}" for d in prob.dofs)
         raise NoRoom(f"no room for {part_id} within its move limits ({ranges}): {why}")
     prob.set(x)
     moved = sorted({d.part for d, v, v0 in zip(prob.dofs, x, x0) if abs(v - v0) > 1e-6})
     return ", ".join(moved)
+
+
+def _why(blocker: str) -> str:
+    """What kept the best place from being free, in words."""
+    if blocker == "reach":
+        return "its hitpoints are out of reach of the seat"
+    if blocker in ("_drummer", "_throne"):
+        return "the drummer is in the way"
+    if blocker == "own way":
+        return "the sticks cannot get at it past the parts around it"
+    if blocker.startswith("way:"):
+        return f"it would stand in the sticks' way to {blocker[4:]}"
+    return f"{blocker} is in the way"
 
 
 def _better(a: tuple[float, float], b: tuple[float, float]) -> bool:

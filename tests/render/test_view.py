@@ -170,6 +170,8 @@ def test_every_catalog_type_is_drawn(gl_ctx, kit):
     ops.add_part(kit, "kick", "double-pedal")
     stand = ops.add_part(kit, "root", "cymbal-stand")
     ops.add_part(kit, stand.id, "china")
+    clamp = ops.add_part(kit, stand.id, "tom-clamp")  # a tom clamp beside the cymbal
+    ops.add_part(kit, clamp.id, "rack-tom")
     single = ops.add_part(kit, "kick", "tom-holder-single")
     ops.add_part(kit, single.id, "rack-tom")
     assert {p.type for p in kit.parts()} == set(kit.catalog.types)

@@ -37,5 +37,9 @@ async def test_a_third_rack_tom_lands_beside_the_others(rock):
         await _add_child(pilot, app, clamp2, "rack-tom")
         assert app.doc.kit.ids() == old | {stand, tom, clamp, tom4, clamp2}
         assert app.message.startswith("no room for tom5 within its move limits")
-        assert app.message.endswith(("is in the way", "out of reach of the seat"))
+        reason = app.message.rsplit("): ", 1)[1]  # what kept the best place from fitting
+        assert (reason.endswith(" is in the way")
+                or reason.startswith("it would stand in the sticks' way to ")
+                or reason in ("its hitpoints are out of reach of the seat",
+                              "the sticks cannot get at it past the parts around it")), reason
         assert app.query_one("#status").has_class("error")
