@@ -159,7 +159,7 @@ def draw(st: GridState) -> GridLines:
     """The grid's lines: the block line, the beat numbers, a line per hitpoint, the
     three sticking lines and the cursor's line."""
     song = st.song
-    meter = song.meter
+    meter = song.meter_of(st.block)  # each block drawn by its own meter
     block = song.blocks[st.block]
     beats = set(meter.beats)
     width = label_width(st.hids)
@@ -170,7 +170,9 @@ def draw(st: GridState) -> GridLines:
 
     head: list[Run] = [
         (f"block {st.block + 1}/{len(song.blocks)}", _BOLD),
-        (f"  {block.length}/{meter.bar_steps} steps  {meter}  vel {st.velocity} "
+        (f"  {block.length}/{meter.bar_steps} steps  {meter}"
+         + (f" {song.tempo_of(st.block):g} BPM" if block.tempo is not None else "")
+         + f"  vel {st.velocity} "
          + velocity_char(st.velocity), _PLAIN)]
     if meter.allows_offsets:
         head.append((f"  offset {offset_text(st.note_offset)}", _PLAIN))
@@ -240,7 +242,7 @@ def _note_line(song: Song, block: Block, hid: str, r: int, st: GridState, beats:
 def cursor_text(song: Song, block: Block, hid: str | None, step: int) -> str:
     if hid is None:
         return "the kit has no hitpoints: add a drum in the kit editor (F2)"
-    meter = song.meter
+    meter = block.meter or song.meter
     beat = meter.beat_of(step)
     sub = step - meter.beats[beat]
     where = f"{hid}  step {step + 1} (beat {beat + 1} + {sub}/32)"

@@ -21,7 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.wav",
                    help="WAV file to write (atomically)")
     p.add_argument("--tempo", type=float, default=None, metavar="BPM",
-                   help="tempo (default: the song's)")
+                   help="tempo (default: the song's); blocks with a tempo of their own "
+                        "scale with it")
     p.add_argument("--block", type=int, default=None, metavar="N",
                    help="render only this block (counted from 1), looped --loops times")
     p.add_argument("--loops", type=int, default=1, metavar="K",
@@ -56,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from core.audio.schedule import Score
     from core.song.files import load_song
     from core.song.model import TEMPO_RANGE
+    from core.timeline import length_seconds
 
     song, kit = load_song(args.song)
     if args.tempo is not None and not TEMPO_RANGE[0] <= args.tempo <= TEMPO_RANGE[1]:
@@ -76,8 +78,7 @@ def run(args: argparse.Namespace) -> int:
     score = Score.from_song(kit, song)
     tempo = args.tempo or song.tempo
     loops = args.loops
-    expect_s = (song.blocks[block].length if block is not None else song.length_steps) \
-        * loops * song.step_seconds(tempo)
+    expect_s = length_seconds(song, tempo, block, loops)
     progress = _Bar() if sys.stderr.isatty() and expect_s > LONG_RENDER_S else None
     try:
         rendered = render_to_wav(args.output, bank, score, tempo, block, loops, args.metronome,
