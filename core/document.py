@@ -571,12 +571,17 @@ class SetBlock(Command):
     label = "block meter / tempo"
 
     def run(self, doc):
-        said = []
         if self.meter != KEEP:
-            said.append(SetBlockMeter(self.index, self.meter).run(doc))
+            SetBlockMeter(self.index, self.meter).run(doc)
         if self.tempo != KEEP:
-            said.append(SetBlockTempo(self.index, self.tempo).run(doc))
-        return "; ".join(said) or f"block {self.index + 1} unchanged"
+            SetBlockTempo(self.index, self.tempo).run(doc)
+        song, b = doc.song, doc.song.blocks[self.index]
+        if b.meter is None and b.tempo is None:
+            return (f"block {self.index + 1}: the song's {song.meter} at {song.tempo:g} BPM")
+        return (f"block {self.index + 1}: {song.meter_of(self.index)} at "
+                f"{song.tempo_of(self.index):g} BPM"
+                + ("" if b.meter is not None else " (the song's meter)")
+                + ("" if b.tempo is not None else " (the song's tempo)"))
 
 
 @dataclass

@@ -73,7 +73,10 @@ def refusal(doc: Document, command: SetBlock) -> str | None:
 
 
 def current_text(song, index: int) -> str:
+    """The block's settings as they would be typed: ``6/8 90``, ``6/8 song``, ``song``."""
     b = song.blocks[index]
+    if b.meter is None and b.tempo is None:
+        return SONG_WORD
     return " ".join([str(b.meter) if b.meter is not None else SONG_WORD,
                      f"{b.tempo:g}" if b.tempo is not None else SONG_WORD])
 
@@ -105,6 +108,6 @@ def ask(grid) -> None:
             grid._moved()
 
     app.push_screen(TextScreen(
-        f"block {index + 1}'s meter and tempo (quarter-note BPM): `6/8 90`, `7/8`, `90`, "
-        f"or `song` (the song's: {song.meter}, {song.tempo:g} BPM)",
+        f"block {index + 1}: its meter and tempo (quarter-note BPM), e.g. 6/8 90, 7/8 or 90; "
+        f"song = the song's ({song.meter}, {song.tempo:g} BPM)",
         "6/8 90", current_text(song, index), check=check), entered)

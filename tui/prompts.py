@@ -80,6 +80,7 @@ class TextScreen(ModalScreen[str | None]):
     TextScreen { align: center middle; }
     TextScreen > Vertical { width: 72; max-width: 95%; height: auto; border: round $accent;
                             background: $surface; padding: 0 1; }
+    TextScreen Label { width: 100%; }  /* a long title wraps instead of being cut */
     TextScreen #problem { color: $error; height: auto; }
     TextScreen #hint { color: $text-muted; height: auto; max-height: 8; }
     """
