@@ -339,19 +339,22 @@ class Practice:
                 self.app.status(str(self.trainer))
             self.app.refresh_header()
 
-    def playing_text(self) -> str:
-        tr = self.tr
-        span = tr.loop_span
+    def _what_plays(self, short: bool) -> str:
+        """What the transport plays: the status line's words, or the header's."""
+        span = self.tr.loop_span
         n = len(self.app.doc.song.blocks)
         if span is None:
-            what = "playing"
-        elif span == (0, n - 1) and n > 1:
-            what = "looping the whole song"
-        elif span[0] == span[1]:
-            what = f"looping block {span[0] + 1}"
-        else:
-            what = f"looping blocks {span[0] + 1}-{span[1] + 1}"
-        return f"{what} at {self.shown_tempo():g} BPM"
+            return "▶ playing" if short else "playing"
+        if span == (0, n - 1) and n > 1:
+            return "▶ loop all" if short else "looping the whole song"
+        blocks = (f"{span[0] + 1}" if span[0] == span[1] else
+                  f"{span[0] + 1}-{span[1] + 1}")
+        if short:
+            return f"▶ loop {blocks}"
+        return f"looping block {blocks}" if span[0] == span[1] else f"looping blocks {blocks}"
+
+    def playing_text(self) -> str:
+        return f"{self._what_plays(short=False)} at {self.shown_tempo():g} BPM"
 
     def header_text(self) -> str:
         """Short, for the header: what plays, at what tempo, and the practice aids."""
@@ -360,17 +363,7 @@ class Practice:
             return ""
         bits = []
         if tr.playing:
-            span = tr.loop_span
-            n = len(self.app.doc.song.blocks)
-            if span is None:
-                what = "▶ playing"
-            elif span == (0, n - 1) and n > 1:
-                what = "▶ loop all"
-            elif span[0] == span[1]:
-                what = f"▶ loop {span[0] + 1}"
-            else:
-                what = f"▶ loop {span[0] + 1}-{span[1] + 1}"
-            bits.append(f"{what} {self.shown_tempo():g} BPM")
+            bits.append(f"{self._what_plays(short=True)} {self.shown_tempo():g} BPM")
         t = self.trainer
         if t is not None:
             bits.append(f"trainer →{t.target:g}" if not t.done else "trainer done")
