@@ -63,7 +63,10 @@ def cache_dir() -> Path | None:
 
 
 def _private_dir(path: Path) -> bool:
-    """Make ``path`` (0700) if missing; True when it is the user's own and owner-only."""
+    """Make ``path`` (0700) if missing; True when it is the user's own and owner-only
+    (never where there are no Unix owners to check: no cache there)."""
+    if not hasattr(os, "getuid"):
+        return False
     try:
         path.mkdir(mode=0o700, parents=True, exist_ok=True)
         st = os.lstat(path)

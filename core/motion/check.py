@@ -15,7 +15,7 @@ stroke (since that hand's previous impact) to the stroke (peak tip and joint spe
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
@@ -402,5 +402,12 @@ def breaches(summary: dict) -> list[str]:
     return out
 
 
+def _record(c: StrokeCheck) -> dict:
+    d = {f.name: getattr(c, f.name) for f in fields(c)}
+    if all(v is None or isinstance(v, (bool, int, float, str)) for v in d.values()):
+        return d  # what asdict gives, without its deep copy of every value
+    return asdict(c)
+
+
 def to_json(checks: list[StrokeCheck], summary: dict) -> dict:
-    return {"strokes": [asdict(c) for c in checks], "summary": summary}
+    return {"strokes": [_record(c) for c in checks], "summary": summary}

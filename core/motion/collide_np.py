@@ -50,7 +50,8 @@ def group_max(pen, groups):
     best = np.full((n, len(groups)), -np.inf, np.float32)
     arg = np.full((n, len(groups)), -1, np.int64)
     for g, sel in enumerate(groups):
-        sel = np.unique(np.asarray(sel, np.int64))  # sorted: ties go to the lowest index
+        sel = np.sort(np.asarray(sel, np.int64))  # sorted: ties go to the lowest index
+        sel = sel[np.r_[True, sel[1:] != sel[:-1]]] if len(sel) else sel  # (np.unique: numpy.ma)
         if not len(sel) or not n:
             continue
         sub = pen[:, sel]
