@@ -26,6 +26,7 @@ CLEARANCE = 0.015  # m between two shapes (hoops, lugs and the sampling's gaps)
 RING = 24  # points on a drum's or cymbal's rim
 MAX_CANDIDATES = 600  # coarse samples of the search space before refining
 REFINE_ROUNDS = 4
+PARK = 0.8  # m from the throne: an empty floor stand goes at least this far out
 NEAR = 0.08  # m between bounding spheres below which two solids are sampled
 FAR = 0.10  # m beyond reach: a candidate this far out is judged on reach alone
 FLOOR_SPAN = 1.1  # m: a stand on the floor is searched within this of the throne
@@ -448,6 +449,11 @@ class _Problem:
         if self.sib_height is not None and heights:
             cost += 0.5 * abs(float(np.mean(heights)) - self.sib_height)
             cost += 0.5 * max(0.0, float(np.mean(reaches)) - self.sib_reach)
+        if not self.sticks and self.top_parent is self.kit.root:
+            # An empty stand waits for its drum at the kit's edge, not among the legs.
+            at = w[self.chain[-1].id][:3, 3]
+            x0, _, z0 = self.kit.throne_position
+            cost += max(0.0, PARK - math.hypot(at[0] - x0, at[2] - z0))
         move = sum(abs(v - self.start[d]) * (0.2 if d.field == "rotation" else 1.0)
                    for d, v in zip(self.dofs, x))
         return short, cost + 0.05 * move, blocker
