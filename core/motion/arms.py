@@ -15,6 +15,7 @@ flips, because the solver is never asked to follow the tip through the rebound.
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -96,6 +97,7 @@ class ArmPlanner:
     _keys: dict = field(default_factory=dict)
     solves: int = 0
     _collide: object = None
+    memo: dict = field(default_factory=dict)  # repairs decided once (core.motion.clearance)
 
     def __post_init__(self) -> None:
         m = self.kit.world_matrices()
@@ -307,10 +309,26 @@ class ArmPlanner:
             if pid in model.kit_parts:
                 part[:, 0 if side == "RH" else 1] = model.kit_parts.index(pid)
                 trims[:, 0 if side == "RH" else 1] = trim
-        pen = model.penetrations(poses, part, trims)
         if not len(own[side]):
             return np.zeros(n)
-        return pen[:, own[side]].max(axis=1).astype(float)
+        return model.penetrations(poses, part, trims, only=own[side]).max(axis=1).astype(float)
+
+    def depth_along(self, side: str, poses: np.ndarray, times: np.ndarray,
+                    strokes: list[Stroke], repeat: int = 1) -> np.ndarray:
+        """(repeat * F,) the deepest penetration of this hand's arm and stick in poses
+        (repeat * F, J, 3) taken at ``times`` (F,, sorted; the poses are ``repeat`` variants
+        of those frames one after the other), each stick allowed on the part it strikes
+        around its impacts as check-motion allows it (``strokes``: sorted by time)."""
+        model, own = self.collision()
+        if not len(own[side]) or not len(poses):
+            return np.zeros(len(poses))
+        at = [s.time for s in strokes]
+        lo = bisect.bisect_left(at, float(times[0]) - 0.05)
+        hi = bisect.bisect_right(at, float(times[-1]) + 0.05)
+        part, trim = model.contacts(strokes[lo:hi], times)  # loops over what it is given
+        pen = model.penetrations(poses, np.tile(part, (repeat, 1)), np.tile(trim, (repeat, 1)),
+                                 only=own[side])
+        return pen.max(axis=1).astype(float)
 
     def reach(self, tolerance: float = 0.005) -> dict[tuple[str, str], bool]:
         """Which hand reaches which stick hitpoint (within ``tolerance`` m)."""

@@ -13,11 +13,14 @@ upper arm, forearm and stick of each side as capsules.
 """
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 
 from core.motion.arms import MAX_SPREAD, ArmPlanner, ArmTrack
 from core.motion.collide import forward_many
 from core.motion.rig import SIDE_PREFIX, DrummerRig
+from core.timeline import Stroke
 
 RADII = {"upper": 0.045, "fore": 0.04, "stick": 0.0072}  # see core.motion.check
 MARGIN = 0.004  # m: repair a little before the check would fail
@@ -72,12 +75,15 @@ def crossing_mask(rig: DrummerRig, poses: np.ndarray, margin: float = 0.0) -> np
     return bad
 
 
-def repair(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, length: float) -> int:
+def repair(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, length: float,
+           strokes: list[Stroke] = ()) -> int:
     """Push air keys apart until the sweep finds no interpenetration (or ROUNDS pass).
-    ``sample(times) -> poses`` evaluates the whole body. Returns the keys re-solved."""
+    ``sample(times) -> poses`` evaluates the whole body; ``strokes`` (by time): where the
+    sticks touch what they strike. Returns the keys re-solved."""
     frames = np.arange(0.0, length + 1.0 / SWEEP_FPS, 1.0 / SWEEP_FPS)
     # Only where the two hands' keys come near each other is worth a full sweep.
     frames = frames[_near(planner, arms, frames)]
+    own = {side: [s for s in strokes if s.limb == side] for side in arms}
     changed = 0
     for _ in range(ROUNDS):
         if not len(frames):
@@ -94,7 +100,7 @@ def repair(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, length: float
                     if (side, kk) in touched or kk not in track.air:
                         continue
                     touched.add((side, kk))
-                    moved += _resolve(planner, arms, sample, side, kk)
+                    moved += _resolve(planner, arms, side, kk, own[side])
         if not moved:
             break
         changed += moved
@@ -107,9 +113,66 @@ def repair(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, length: float
 # goes over the other instead.
 VARIANTS = ((0.85, 1.6, 0.0), (1.3, 1.0, 0.0), (0.75, 1.0, 0.0), (1.0, 0.6, 0.0),
             (1.3, 0.6, 0.0), (0.75, 1.6, 0.0), (1.6, 1.0, 0.0), (1.0, 1.0, 0.08))
+KIT_FREE = 0.003  # m: an arm this deep in the kit or body is not worse for it
 
 
-def _resolve(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, side: str, k: int) -> int:
+_TIMES: dict[int, tuple[list, list[float]]] = {}
+
+
+def _stroke_times(strokes: list[Stroke]) -> list[float]:
+    """The strokes' times (sorted), computed once per list."""
+    hit = _TIMES.get(id(strokes))
+    if hit is None or hit[0] is not strokes:
+        _TIMES.clear()  # one performance at a time: keep no list alive past its build
+        hit = _TIMES[id(strokes)] = (strokes, [s.time for s in strokes])
+    return hit[1]
+
+
+def situation(planner: ArmPlanner, arms: dict[str, ArmTrack], side: str, k: int,
+              times: np.ndarray, strokes: list[Stroke], what: str) -> tuple:
+    """What a repair of key ``k`` of ``side`` over ``times`` depends on, relative to the
+    key's time: its neighbouring keys, the other arm there, the strokes there. Equal in
+    every loop of a song and every repeat of a bar, so a repair is decided once."""
+    track = arms[side]
+    t = track.times[k]
+    js = range(max(k - 1, 0), min(k + 1, len(track.times) - 1) + 1)
+    other = np.zeros(0)
+    for s, tr in arms.items():
+        if s != side:
+            other = tr.sample(times)
+    air = track.air.get(k)
+    at = _stroke_times(strokes)
+    return (what, side, k - js.start, tuple(round(float(track.times[j] - t), 6) for j in js),
+            b"".join(np.round(track.angles[j], 6).tobytes() for j in js),
+            tuple(int(track.ease[j - 1]) for j in js if j > 0),
+            None if air is None else (air[0], *(round(float(x), 6) for x in air[1:])),
+            round(float(times[0] - t), 6), round(float(times[-1] - t), 6), len(times),
+            np.round(other, 5).tobytes(),
+            tuple((round(s.time - t, 6), s.hitpoint, s.kind)
+                  for s in strokes[bisect.bisect_left(at, float(times[0]) - 0.05):
+                                   bisect.bisect_right(at, float(times[-1]) + 0.05)]))
+
+
+def variant_poses(planner: ArmPlanner, arms: dict[str, ArmTrack], side: str, k: int,
+                  keys: list[np.ndarray], times: np.ndarray) -> np.ndarray:
+    """Both arms at ``times`` (F,) with key ``k`` of ``side`` replaced by each of ``keys``
+    in turn: (len(keys) * F, J, 3), the variants one after the other."""
+    base = np.repeat(planner.rig.seated[None], len(times), axis=0)
+    for other, tr in arms.items():
+        if other != side:
+            base[:, tr.joints] = tr.sample(times)
+    track = arms[side]
+    saved = track.angles[k].copy()
+    out = np.repeat(base[None], len(keys), axis=0)
+    for v, key in enumerate(keys):
+        track.angles[k] = key
+        out[v][:, track.joints] = track.sample(times)
+    track.angles[k] = saved
+    return out.reshape(-1, *base.shape[1:])
+
+
+def _resolve(planner: ArmPlanner, arms: dict[str, ArmTrack], side: str, k: int,
+             strokes: list[Stroke]) -> int:
     """Re-solve air key ``k`` of ``side`` as the variant that leaves the moves into and out
     of it the farthest from the other arm and clear of the kit; 1 when it changed."""
     track = arms[side]
@@ -117,26 +180,26 @@ def _resolve(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, side: str, 
     lo = track.times[max(k - 1, 0)]
     hi = track.times[min(k + 1, len(track.times) - 1)]
     times = np.linspace(lo, hi, 18)[1:-1]
-
-    def score() -> float:
-        poses = sample(times)
-        return max(float(crossing_depth(planner.rig, poses, MARGIN).max()),
-                   float(planner.depth(side, poses).max()))
-
-    original = track.angles[k].copy()
-    best = (score() - 5e-4, original, None)
-    for fh, fs, fb in VARIANTS:
-        new = [hid, h * fh, back + fb, cock, min(MAX_SPREAD, sp * fs)]
-        track.angles[k] = planner.above(side, hid, new[1], new[2], cock, new[4])
-        x = score()
-        if x < best[0]:
-            best = (x, track.angles[k].copy(), new)
-        if best[0] <= 0.0:
-            break
-    track.angles[k] = best[1]
-    if best[2] is None:
+    args = [[hid, h * fh, back + fb, cock, min(MAX_SPREAD, sp * fs)] for fh, fs, fb in VARIANTS]
+    # A song's loops and repeated bars meet the same situation again: decided once.
+    memo = situation(planner, arms, side, k, times, strokes, "resolve")
+    v = planner.memo.get(memo)
+    if v is None:
+        keys = [track.angles[k].copy()] + [planner.above(side, hid, a[1], a[2], cock, a[4])
+                                           for a in args]
+        poses = variant_poses(planner, arms, side, k, keys, times)
+        cross = crossing_depth(planner.rig, poses, MARGIN).reshape(len(keys), -1).max(axis=1)
+        kit = planner.depth_along(side, poses, times, strokes, len(keys)).reshape(
+            len(keys), -1).max(axis=1)
+        score = np.maximum(cross, kit - KIT_FREE)
+        score[0] -= 5e-4  # the key as it is, unless a variant is clearly better
+        v = planner.memo[memo] = int(np.argmin(score))
+    if v == 0:
         return 0
-    track.air[k] = best[2]
+    a = args[v - 1]
+    keys = [None] * v + [planner.above(side, hid, a[1], a[2], cock, a[4])]
+    track.angles[k] = keys[v]
+    track.air[k] = args[v - 1]
     return 1
 
 

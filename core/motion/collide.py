@@ -444,14 +444,16 @@ class CollisionModel:
 
     def penetrations(self, poses: np.ndarray, contact_part: np.ndarray | None = None,
                      contact_trim: np.ndarray | None = None,
-                     ends: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+                     ends: tuple[np.ndarray, np.ndarray] | None = None,
+                     only: np.ndarray | None = None) -> np.ndarray:
         """Signed penetration (F, P) float32 in metres of every pair at every pose (F, J, 3).
 
         ``contact_part (F, 2)`` int: per frame, the index (into ``kit_parts``) of the part
         the right / left stick is touching by design (-1 none); ``contact_trim (F, 2)``:
         how far back from the tip the stick's contact with it is (0 tip strokes,
         ``SHOULDER_TO_TIP_CONTACT`` edge strokes). ``contacts`` makes both from strokes.
-        ``ends``: ``endpoints(poses)`` when the caller has them already."""
+        ``ends``: ``endpoints(poses)`` when the caller has them already. ``only``: pair
+        indices to measure (then the result is (F, len(only)), in that order)."""
         poses = np.ascontiguousarray(poses, float).reshape(-1, len(self.rig.skel), 3)
         n = len(poses)
         if contact_part is None:
@@ -460,8 +462,12 @@ class CollisionModel:
             contact_trim = np.zeros((n, 2))
         ea, eb = self.endpoints(poses) if ends is None else ends
         a = self._arrays
-        out = np.empty((n, len(self.pairs)), np.float32)
-        _penetrations(ea, eb, a["br"], a["bside"], self.pairs, self.pair_kind, a["kk"], a["ka"],
+        pairs, kinds = self.pairs, self.pair_kind
+        if only is not None:
+            pairs = np.ascontiguousarray(pairs[only])
+            kinds = np.ascontiguousarray(kinds[only])
+        out = np.empty((n, len(pairs)), np.float32)
+        _penetrations(ea, eb, a["br"], a["bside"], pairs, kinds, a["kk"], a["ka"],
                       a["kb"], a["kr"], a["kh"], a["kpart"], a["klo"], a["khi"],
                       np.ascontiguousarray(contact_part, np.int32),
                       np.ascontiguousarray(contact_trim, float), out)

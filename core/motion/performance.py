@@ -62,7 +62,7 @@ class Performance:
                                     tempo, length, hh_strokes if f == hh_foot else None)
                 for f in FEET}
         perf = cls(kit, song, tempo, ss, length, rig, arms, feet, np.zeros((1, 2)), ap)
-        clearance.repair(ap, arms, perf._body_angles, length)
+        clearance.repair(ap, arms, perf._body_angles, length, ss)
         reroute.reroute(ap, arms, ss, length)  # what still goes through the kit or body
         perf.head_yaw_pitch = perf._head_track()
         return perf

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from core.motion.arms import EASE_SMOOTH, ArmPlanner, ArmTrack
+from core.motion.clearance import MARGIN, crossing_depth, situation
 from core.motion.collide import forward_many
 from core.timeline import Stroke
 
@@ -30,7 +31,8 @@ ROUNDS = 3
 SEGMENT_SAMPLES = 10  # poses checked per move when comparing a key's variants
 # Air key variants: (height factor, extra back m, spread factor), tried in this order.
 AIR_VARIANTS = ((0.7, 0.0, 1.0), (0.5, 0.0, 1.0), (1.0, 0.06, 1.0), (0.7, 0.06, 1.0),
-                (1.35, 0.0, 1.0), (1.0, 0.0, 1.6), (0.7, 0.0, 0.5), (1.35, 0.06, 1.0))
+                (1.35, 0.0, 1.0), (1.0, 0.0, 1.6), (0.7, 0.0, 0.5), (1.35, 0.06, 1.0),
+                (0.5, 0.06, 1.0), (0.5, 0.0, 0.5), (1.0, 0.12, 1.0), (0.7, 0.12, 0.5))
 # Crossed arms: (up m, back m) of the via key of the hand over the other, and of the one
 # under it.
 OVER_MOVES = ((0.06, 0.0), (0.12, 0.0), (0.12, 0.06), (0.18, 0.0), (0.2, 0.1))
@@ -48,12 +50,23 @@ def reroute(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Stroke
         own = [s for s in strokes if s.limb == side]
         changed += _reroute_hand(planner, side, track, own, length)
     if len(arms) == 2:
+        times = np.arange(0.0, length + 0.5 / FPS, 1.0 / FPS)
         for _ in range(UNCROSS_ROUNDS):
-            n = _uncross(planner, arms, strokes, length)
+            n, bad = _uncross(planner, arms, strokes, times)
             if not n:
                 break
             changed += n
+            times = _around(times, bad)
     return changed
+
+
+def _around(times: np.ndarray, at: np.ndarray, reach: float = 0.6) -> np.ndarray:
+    """The ``times`` within ``reach`` of any of ``at`` (both sorted)."""
+    i = np.clip(np.searchsorted(at, times), 1, max(len(at) - 1, 1)) if len(at) > 1 else None
+    if i is None:
+        return times[np.abs(times - at[0]) <= reach] if len(at) else times[:0]
+    near = np.minimum(np.abs(times - at[i - 1]), np.abs(times - at[i]))
+    return times[near <= reach]
 
 
 def _both(planner: ArmPlanner, arms: dict[str, ArmTrack], times: np.ndarray) -> np.ndarray:
@@ -71,18 +84,18 @@ def _tips(planner: ArmPlanner, side: str, poses: np.ndarray) -> np.ndarray:
 
 
 def _uncross(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Stroke],
-             length: float) -> int:
+             times: np.ndarray) -> tuple[int, np.ndarray]:
     """Where the two arms still pass through each other on a move (the left hand back from
     the floor tom while the right comes down from the crash to the hi-hat), the hand that
     is over the other goes higher and the one under it lower and nearer the body, by via
-    keys at the deepest instant, whichever clears it (and keeps each arm off the kit)."""
-    from core.motion.clearance import MARGIN, crossing_depth
-
-    times = np.arange(0.0, length + 0.5 / FPS, 1.0 / FPS)
+    keys at the deepest instant, whichever clears it (and keeps each arm off the kit).
+    Returns the via keys added and the times found crossed."""
+    if not len(times):
+        return 0, times
     deep = crossing_depth(planner.rig, _both(planner, arms, times), MARGIN)
     bad = np.flatnonzero(deep > 0.0)
     if not len(bad):
-        return 0
+        return 0, times[:0]
     # One repair per run of frames, at its deepest.
     runs = np.split(bad, np.flatnonzero(np.diff(bad) > 1) + 1)
     impacts = {side: np.array([t for t, _, _ in tr.impacts]) for side, tr in arms.items()}
@@ -106,52 +119,60 @@ def _uncross(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Strok
             if min(tm - t0, t1 - tm) < 0.015:
                 continue
             grid = _grid(t0, t1)
-
-            def score(side=side, track=track, grid=grid) -> float:
-                poses = _both(planner, arms, grid)
-                tips = _tips(planner, side, poses)
-                speed = np.linalg.norm(np.diff(tips, axis=0), axis=1) / np.diff(grid)
-                # A via that puts this arm into the body or the kit, or snaps the tip, is
-                # no answer, however far apart it takes the arms.
-                worse = (float(_depths(planner, side, track, grid, own[side]).max()) > LIMIT
-                         or float(speed.max(initial=0.0)) > MAX_TIP_SPEED)
-                return float(crossing_depth(planner.rig, poses, MARGIN).max()) + worse
-
-            before = score()
+            memo = situation(planner, arms, side, k, grid, own[side],
+                             ("uncross", round(tm - t0, 6), over, _phase(t0)))
+            if memo in planner.memo:
+                via = planner.memo[memo]
+                if via is not None:
+                    _insert(track, k, tm, via[1])
+                    changed += 1
+                    if via[0]:
+                        break
+                continue
+            planner.memo[memo] = None
             at = planner._full(side, track.sample(np.array([tm]))[0])
             butt, tip = planner.rig.stick(at, side)
             d = (tip - butt) / np.linalg.norm(tip - butt)
-            best = None
+            vias = []
             for lift, back in moves[side]:
                 ang, _, _ = planner.rig.solve_arm(side, tip + np.array([0.0, lift, -back]), d,
                                                   pose=at, weight=0.04)
                 planner.solves += 1
+                vias.append(ang)
+            # The move as it is, then with each via; all measured in one go.
+            poses = [_both(planner, arms, grid)]
+            for ang in vias:
                 _insert(track, k, tm, ang)
-                x = score()
+                poses.append(_both(planner, arms, grid))
                 _remove(track, k + 1)
-                if best is None or x < best[0]:
-                    best = (x, ang)
-                if x <= 0.0:
-                    break
-            if best[0] < before - 5e-4:
-                _insert(track, k, tm, best[1])
+            poses = np.concatenate(poses)
+            n = len(vias) + 1
+            cross = crossing_depth(planner.rig, poses, MARGIN).reshape(n, -1).max(axis=1)
+            kit = planner.depth_along(side, poses, grid, own[side], n).reshape(n, -1).max(axis=1)
+            tips = _tips(planner, side, poses).reshape(n, len(grid), 3)
+            speed = (np.linalg.norm(np.diff(tips, axis=1), axis=2) / np.diff(grid)[None]).max(
+                axis=1, initial=0.0)
+            # A via that puts this arm into the body or the kit, or snaps the tip, is no
+            # answer, however far apart it takes the arms.
+            score = cross + ((kit > LIMIT) | (speed > MAX_TIP_SPEED))
+            v = int(np.argmin(score[1:])) + 1
+            if score[v] < score[0] - 5e-4:
+                _insert(track, k, tm, vias[v - 1])
+                planner.memo[memo] = (bool(score[v] <= 0.0), vias[v - 1])
                 changed += 1
-                if best[0] <= 0.0:
+                if score[v] <= 0.0:
                     break
-    return changed
+    return changed, times[bad]
 
 
 def _depths(planner: ArmPlanner, side: str, track: ArmTrack, times: np.ndarray,
             strokes: list[Stroke]) -> np.ndarray:
     """(F,) the deepest penetration of this hand's arm and stick at ``times``."""
-    model, own = planner.collision()
-    if not len(own[side]) or not len(times):
-        return np.zeros(len(times))
+    if not len(times):
+        return np.zeros(0)
     poses = np.repeat(planner.rig.seated[None], len(times), axis=0)
     poses[:, track.joints] = track.sample(times)
-    part, trim = model.contacts(strokes, times)
-    pen = model.penetrations(poses, part, trim)
-    return pen[:, own[side]].max(axis=1).astype(float)
+    return planner.depth_along(side, poses, times, strokes)
 
 
 def _reroute_hand(planner: ArmPlanner, side: str, track: ArmTrack, strokes: list[Stroke],
@@ -166,6 +187,7 @@ def _reroute_hand(planner: ArmPlanner, side: str, track: ArmTrack, strokes: list
         bad = times[deep > LIMIT]
         if not len(bad):
             break
+        times = _around(times, bad)  # a repair changes the moves around it, nothing else
         intervals = sorted(set(np.clip(np.searchsorted(track.times, bad, side="right") - 1,
                                        0, len(track.times) - 2).tolist()))
         done_keys: set[int] = set()
@@ -209,7 +231,7 @@ def _span(track: ArmTrack, k: int) -> np.ndarray:
 
 def _grid(lo: float, hi: float) -> np.ndarray:
     """Times strictly between ``lo`` and ``hi``: every frame check-motion samples there
-    (and the frames halfway between), at least SEGMENT_SAMPLES of them."""
+    and the frames halfway between, at least SEGMENT_SAMPLES of them."""
     step = 0.5 / FPS
     grid = np.arange(np.ceil(lo / step) * step, hi, step)
     grid = grid[(grid > lo + 1e-9) & (grid < hi - 1e-9)]
@@ -218,25 +240,45 @@ def _grid(lo: float, hi: float) -> np.ndarray:
     return lo + (hi - lo) * np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2)[1:-1]
 
 
+def _phase(t: float) -> float:
+    """Where ``t`` falls between two of check-motion's frames: a repair's samples depend
+    on it, so a memo of repairs keys on it too."""
+    return round(float(t * FPS) % 1.0, 3)
+
+
 def _reroute_air(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
                  strokes: list[Stroke]) -> int:
     """Solve air key ``k`` again as the variant whose two moves are the least deep."""
-    args = track.air[k]
-    hid, h, back, cock, sp = args
+    hid, h, back, cock, sp = track.air[k]
     times = _span(track, k)
-    original = track.angles[k].copy()
-    best = (float(_depths(planner, side, track, times, strokes).max()), original, list(args))
-    for fh, fb, fs in AIR_VARIANTS:
-        new = [hid, h * fh, back + fb, cock, sp * fs]
-        track.angles[k] = planner.above(side, hid, new[1], new[2], cock, new[4])
-        x = float(_depths(planner, side, track, times, strokes).max())
-        if x < best[0] - 5e-4:
-            best = (x, track.angles[k].copy(), new)
-        if best[0] <= LIMIT:
-            break
-    track.angles[k] = best[1]
-    track.air[k] = best[2]
-    return int(best[1] is not original)
+    args = [[hid, h * fh, back + fb, cock, sp * fs] for fh, fb, fs in AIR_VARIANTS]
+    memo = situation(planner, {side: track}, side, k, times, strokes,
+                     ("air", _phase(track.times[k])))
+    v = planner.memo.get(memo)
+    if v is None:
+        keys = [track.angles[k].copy()] + [planner.above(side, hid, a[1], a[2], cock, a[4])
+                                           for a in args]
+        saved = track.angles[k].copy()
+        poses = np.repeat(planner.rig.seated[None], len(keys) * len(times), axis=0)
+        for n, key in enumerate(keys):
+            track.angles[k] = key
+            poses[n * len(times):(n + 1) * len(times), track.joints] = track.sample(times)
+        track.angles[k] = saved
+        deep = planner.depth_along(side, poses, times, strokes, len(keys)).reshape(
+            len(keys), -1).max(axis=1)
+        # The first variant that clears it (they go from the least change to the most),
+        # else the least deep if clearly better than the key as it is.
+        ok = np.flatnonzero(deep[1:] <= LIMIT)
+        v = int(ok[0]) + 1 if len(ok) else int(np.argmin(deep))
+        if deep[v] >= deep[0] - 5e-4:
+            v = 0
+        planner.memo[memo] = v
+    if v == 0:
+        return 0
+    a = args[v - 1]
+    track.angles[k] = planner.above(side, hid, a[1], a[2], cock, a[4])
+    track.air[k] = a
+    return 1
 
 
 def _via(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
