@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+from rich.cells import cell_len
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
@@ -85,6 +86,17 @@ class GridLines:
     cell_lines: tuple[int, ...]  # the index in ``lines`` of each line of cells
     x0: int  # the x of step 0 in every line of cells
     step_columns: tuple[int, ...]  # the column of each step after x0
+    widths: tuple[int, ...] = ()  # each line's cells (WIDE where a character is wider)
+
+
+WIDE = 1 << 30  # a line holding a character wider than a cell (in a hitpoint's name)
+
+
+def line_width(line: Line) -> int:
+    """The line's width in cells; ``WIDE`` when a character is wider than one cell, so
+    that such a line is repainted whole rather than cell by cell."""
+    chars = sum(len(text) for text, _ in line)
+    return chars if sum(cell_len(text) for text, _ in line) == chars else WIDE
 
 
 def label_width(hids) -> int:
@@ -147,7 +159,7 @@ def draw(st: GridState) -> GridLines:
     """The grid's lines: the block line, the beat numbers, a line per hitpoint, the
     three sticking lines and the cursor's line."""
     song = st.song
-    meter = song.meter
+    meter = song.meter_of(st.block)  # each block drawn by its own meter
     block = song.blocks[st.block]
     beats = set(meter.beats)
     width = label_width(st.hids)
@@ -158,7 +170,9 @@ def draw(st: GridState) -> GridLines:
 
     head: list[Run] = [
         (f"block {st.block + 1}/{len(song.blocks)}", _BOLD),
-        (f"  {block.length}/{meter.bar_steps} steps  {meter}  vel {st.velocity} "
+        (f"  {block.length}/{meter.bar_steps} steps  {meter}"
+         + (f" {song.tempo_of(st.block):g} BPM" if block.tempo is not None else "")
+         + f"  vel {st.velocity} "
          + velocity_char(st.velocity), _PLAIN)]
     if meter.allows_offsets:
         head.append((f"  offset {offset_text(st.note_offset)}", _PLAIN))
@@ -196,7 +210,8 @@ def draw(st: GridState) -> GridLines:
                       *_cells(block.length, beats, stick_cell)))
     lines.append(((cursor_text(song, block, cursor_hid, st.step), _LABEL),))
     return GridLines(tuple(lines), tuple(cell_lines), width + 3,
-                     tuple(step_columns(meter, block.length)))
+                     tuple(step_columns(meter, block.length)),
+                     tuple(line_width(line) for line in lines))
 
 
 def _note_line(song: Song, block: Block, hid: str, r: int, st: GridState, beats: set,
@@ -227,7 +242,7 @@ def _note_line(song: Song, block: Block, hid: str, r: int, st: GridState, beats:
 def cursor_text(song: Song, block: Block, hid: str | None, step: int) -> str:
     if hid is None:
         return "the kit has no hitpoints: add a drum in the kit editor (F2)"
-    meter = song.meter
+    meter = block.meter or song.meter
     beat = meter.beat_of(step)
     sub = step - meter.beats[beat]
     where = f"{hid}  step {step + 1} (beat {beat + 1} + {sub}/32)"

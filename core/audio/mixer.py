@@ -32,7 +32,8 @@ A stroke without a state sounds as its hitpoint always did (bow closed, edge ope
 """
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import threading
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -140,9 +141,15 @@ class Events:
     def at_ticks(self, ticks: np.ndarray, tick_s: float, rate: int) -> Events:
         """The events placed at ``ticks``: time = tick x tick_s (less a grace note's lead),
         onset rounded from it."""
+        ticks = np.asarray(ticks, np.int64)
+        return self.at(ticks, ticks * tick_s, rate)
+
+    def at(self, ticks: np.ndarray, times: np.ndarray, rate: int) -> Events:
+        """The events placed at ``ticks`` whose grid times are ``times`` (from a tempo
+        map; less a grace note's lead), onsets rounded from them."""
         ev = self.take(np.arange(len(self)))
         ev.tick = np.asarray(ticks, np.int64)
-        ev.time = ev.tick * tick_s
+        ev.time = np.asarray(times, np.float64)
         if ev.lead.any():
             ev.time = ev.time - ev.lead
         ev.onset = onsets_for(ev.time, rate)
@@ -346,9 +353,11 @@ class VoiceBank:
             self._packed = (offs, lens, np.ascontiguousarray(data, np.float32))
         return self._packed
 
-    def events(self, strokes: Iterable[Any], tick_s: float | None = None) -> Events:
+    def events(self, strokes: Iterable[Any], tick_s: float | None = None,
+               seconds_of: Callable[[int], float] | None = None) -> Events:
         """Events of the audible strokes (anything with ``.time``, ``.hitpoint``,
-        ``.velocity``). ``tick_s``: the tick's length, to number each stroke's tick."""
+        ``.velocity``). ``tick_s``: the tick's length, to number each stroke's tick;
+        ``seconds_of``: a tick's grid time (the tempo map), for a grace note's lead."""
         rows = []
         for s in strokes:
             hid = self.voice_for(s.hitpoint, getattr(s, "hihat", None))
@@ -366,21 +375,54 @@ class VoiceBank:
                 tick = round(float(s.time) / tick_s) if tick_s else -1
             lead = 0.0
             if getattr(s, "grace", 0) and tick_s and tick >= 0:
-                lead = tick * tick_s - float(s.time)  # how long before its main note
+                grid = seconds_of(tick) if seconds_of is not None else tick * tick_s
+                lead = grid - float(s.time)  # how long before its main note
             rows.append((float(s.time), layer.sound, gl, gr, hv.group, hv.off_by, tick, lead))
         return Events.build(self.rate, rows)
+
+
+_KERNEL_READY = threading.Event()
+_KERNEL_LOCK = threading.Lock()
+_kernel_loading = False
+
+
+def load_kernel_in_background(bank: VoiceBank) -> None:
+    """Import numba and load the compiled mixing kernel on a thread of its own (~0.3 s,
+    ~90 MiB: docs/decisions/0012), so an "auto" mixer switches to it when it is ready.
+    Called when the live stream is first started, not before: an app that is not
+    playing never holds numba."""
+    global _kernel_loading
+    with _KERNEL_LOCK:
+        if _kernel_loading:
+            return
+        _kernel_loading = True
+
+    def load():
+        try:
+            from core.audio.kernel import mix_block  # noqa: F401
+
+            Mixer(bank, engine="numba").warm()  # the bank's own array types: one compile
+            _KERNEL_READY.set()
+        except Exception:  # noqa: BLE001 - the numpy engine goes on mixing, just slower
+            pass
+
+    # Not a daemon: a process that exits while numba is loading waits for it, rather than
+    # tearing the interpreter down under a thread inside LLVM (a crash at exit).
+    threading.Thread(target=load, name="mixer-kernel", daemon=False).start()
 
 
 class Mixer:
     """Mixes events from a bank, block by block; the voice state survives between blocks.
 
-    ``engine``: "numba" (the compiled kernel, for the live stream) or "numpy" (the same
-    samples bit for bit without loading numba, for files: see ``core.audio.npmix``)."""
+    ``engine``: "numba" (the compiled kernel, for the live stream), "numpy" (the same
+    samples bit for bit without loading numba, for files: see ``core.audio.npmix``) or
+    "auto" (numpy until ``load_kernel_in_background`` has the kernel ready, then numba:
+    both give the same samples and share the voice state, so the switch is seamless)."""
 
     def __init__(self, bank: VoiceBank, max_voices: int = MAX_VOICES,
                  steal_fade_s: float = STEAL_FADE_S, choke_fade_s: float = CHOKE_FADE_S,
                  engine: str = "numba"):
-        if engine not in ("numba", "numpy"):
+        if engine not in ("numba", "numpy", "auto"):
             raise ValueError(f"unknown mixing engine {engine!r}")
         self.bank = bank
         self.engine = engine
@@ -394,7 +436,11 @@ class Mixer:
 
     def warm(self) -> None:
         """Run the kernel once on nothing, so numba's compiled code is loaded (~0.2 s the
-        first time in a process) before a real-time caller needs it."""
+        first time in a process) before a real-time caller needs it. An "auto" mixer's
+        kernel loads in the background instead (``load_kernel_in_background``)."""
+        if self.engine == "auto":
+            load_kernel_in_background(self.bank)
+            return
         state, self.state = self.state, VoiceState.new(self.max_voices)
         try:
             self.mix_into(np.zeros((1, 2), np.float32), 0, Events.empty())
@@ -405,7 +451,7 @@ class Mixer:
         """Add samples [start, start + len(out)) to ``out``; returns the next event index."""
         offs, lens, data = self.bank.packed()
         st = self.state
-        if self.engine == "numpy":
+        if self.engine == "numpy" or (self.engine == "auto" and not _KERNEL_READY.is_set()):
             from core.audio.npmix import mix_block as np_mix
 
             return np_mix(out, int(start), events.onset, events.sound, events.gain_l,
