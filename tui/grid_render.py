@@ -291,11 +291,14 @@ def changed_span(old: Line, new: Line) -> tuple[int, int] | None:
     a, b = line_cells(old), line_cells(new)
     n = min(len(a), len(b))
     first = next((i for i in range(n) if a[i] != b[i]), n)
-    end_a, end_b = len(a), len(b)
-    while end_a > first and end_b > first and a[end_a - 1] == b[end_b - 1]:
-        end_a -= 1
-        end_b -= 1
-    return first, max(end_a, end_b, first + 1)
+    if len(a) != len(b):
+        # Cells stand where they are counted from the left: an equal tail of a longer or
+        # shorter line stands elsewhere on screen, so it is repainted too.
+        return first, max(len(a), len(b))
+    end = len(a)
+    while end > first and a[end - 1] == b[end - 1]:
+        end -= 1
+    return first, max(end, first + 1)
 
 
 def with_playhead(strip: Strip, x: int) -> Strip:

@@ -276,3 +276,23 @@ async def test_playing_with_graphics_none_repaints_only_the_playhead(rock):
             await pilot.press("f5")
     finally:
         tr.close()
+
+
+def test_a_line_that_grows_or_shrinks_is_repainted_to_its_longer_end():
+    # The cursor line from "kick/pedal  step 32 ..." to "tom1/head  step 1 ...": the
+    # same words at the end stand one cell further left, so they are repainted too (a
+    # shared tail once left "row   row volume" on screen, seen in tmux).
+    from rich.style import Style
+
+    plain = Style()
+    old = (("kick/pedal  step 32 (beat 4 + 7/32): empty   row volume 100 %", plain),)
+    new = (("tom1/head  step 1 (beat 1 + 0/32): empty   row volume 100 %", plain),)
+    first, end = grid_render.changed_span(old, new)
+    assert first == 0 and end == len(old[0][0])
+    first, end = grid_render.changed_span(new, old)
+    assert first == 0 and end == len(old[0][0])
+    # Lines of one length: only the cells between the first and the last difference.
+    a = (("-···O···│-···", plain),)
+    b = (("-···-···│-···", plain),)
+    assert grid_render.changed_span(a, b) == (4, 5)
+    assert grid_render.changed_span(a, a) is None
