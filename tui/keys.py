@@ -53,6 +53,7 @@ SONG = [
     ("o", "hi-hat (a stick row of the hi-hat): open → half → closed → as the hitpoint plays"),
     ("a, c, d", "add, copy, delete a block"),
     ("C", "copy the block N times after itself (16 bars of a groove in one go)"),
+    ("K / J", "move the block one place earlier / later in the song (sections in order)"),
     ("#", "the block's length: steps (1..a bar) or beats, e.g. `2b`"),
     ("t, { / }", ("type the song's tempo (e.g. 72; blocks with a tempo of their own keep it); "
                   "tempo -1 / +1 BPM")),

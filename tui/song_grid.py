@@ -136,6 +136,8 @@ class SongGrid(Widget, can_focus=True):
         Binding("a", "add_block", "add block"),
         Binding("c", "copy_block", "copy block"),
         Binding("C", "copy_block_times", "copies", show=False),
+        Binding("K", "move_block(-1)", "block earlier", show=False),
+        Binding("J", "move_block(1)", "block later", show=False),
         Binding("d", "delete_block", "del block"),
         Binding("number_sign", "block_length", "block length", show=False),
         Binding("t", "tempo_prompt", "tempo", show=False),
@@ -581,6 +583,21 @@ class SongGrid(Widget, can_focus=True):
     def action_copy_block(self) -> None:
         if self.app.apply(CopyBlock(self.block)):
             self.block += 1
+            self.anchor = None
+            self._rebuild_sticking()
+            self._moved()
+
+    def action_move_block(self, delta: int) -> None:
+        """The cursor's block one place earlier or later in the song (the cursor goes with
+        it): sections can be put in order after they are written."""
+        from core.document import MoveBlock
+
+        to = self.block + delta
+        if not 0 <= to < len(self.doc.song.blocks):
+            self.app.status("the first block" if delta < 0 else "the last block")
+            return
+        if self.app.apply(MoveBlock(self.block, to)):
+            self.block = to
             self.anchor = None
             self._rebuild_sticking()
             self._moved()

@@ -83,3 +83,22 @@ async def test_row_volume_steps_and_clamps(rock):
         assert app.doc.song.row(other).volume == 1.0
         await pilot.press("u")
         assert app.doc.song.row(hid).volume == 0.0
+
+
+async def test_a_block_moves_earlier_and_later_with_the_cursor(rock):
+    """K / J put sections in order after they are written (one undo step each)."""
+    app = make_app(*rock)
+    async with app.run_test() as pilot:
+        await pilot.pause()
+        b = [blk.notes for blk in app.doc.song.blocks]
+        assert len(b) == 4 and b[0] != b[1]  # the first block has the crash
+
+        await pilot.press("J", "J")
+        assert app.grid.block == 2 and app.doc.song.blocks[2].notes == b[0]
+        await pilot.press("K", "K")
+        assert app.grid.block == 0 and [x.notes for x in app.doc.song.blocks] == b
+        await pilot.press("K")  # already the first: said, nothing moves
+        assert app.grid.block == 0 and "first block" in app.message
+        await pilot.press("u", "u")  # the two K undone: back where J J put it
+        assert app.doc.song.blocks[2].notes == b[0]
+        assert app.doc.song.blocks[0].notes == b[1]
