@@ -7,6 +7,12 @@ on a cold start, a new song and a warm start. Prints figures; asserts nothing.
 
     .venv/bin/python bench/bench_tui.py [--seconds 6] [--sizes 120x40,80x24]
                                         [--modes halfblock,kitty,sixel,none]
+                                        [--repeat 3] [--skip-starts]
+
+At 80x24 the editor takes the whole width and the view is toggled in instead (V): the
+figures with a view there are the view's (and the status line's), and the key is the
+camera key ``v`` (the status line names the camera) since the grid's keys go to a grid
+that is not shown. With ``--repeat N`` each figure is the median of N runs.
 
 kitty and sixel are measured as written by the app (tmux passes kitty through with
 allow-passthrough on; what the terminal outside then draws is not part of the figure).
@@ -24,6 +30,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from tui.app import CAMERAS, NARROW_BELOW  # the app's own: the cameras' order, the width
 
 ROOT = Path(__file__).resolve().parents[1]
 APP = ROOT / ".venv" / "bin" / "drumtutor"
@@ -64,10 +72,10 @@ def wait_for(pred, timeout: float, step: float = 0.05):
     return None
 
 
-def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
-    sock = f"bench-tui-{os.getpid()}-{mode}-{cols}"
-    stats = tmp / f"stats-{mode}-{cols}.json"
-    out = tmp / f"pipe-{mode}-{cols}.bin"
+def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int = 0) -> dict:
+    sock = f"bench-tui-{os.getpid()}-{mode}-{cols}-{run}"  # a fresh server and files a run
+    stats = tmp / f"stats-{mode}-{cols}-{run}.json"
+    out = tmp / f"pipe-{mode}-{cols}-{run}.bin"
     env = (f"DRUMTUTOR_AUDIO=null COLORTERM=truecolor DRUMTUTOR_VIEW_STATS={stats} "
            f"TERM=tmux-256color")
     cmd = f"exec env {env} {APP} {SONG} --graphics {mode}"
@@ -78,6 +86,10 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
         pid = int(tmux(sock, "display-message", "-p", "#{pane_pid}").strip())
         grid = wait_for(lambda: "kick/pedal" in screen(sock), 60)
         t_grid = time.monotonic() - t0 if grid else float("nan")
+        view_instead = cols < NARROW_BELOW and mode != "none"
+        if view_instead:  # a narrow terminal: the view instead of the editor
+            tmux(sock, "send-keys", "V")
+            wait_for(lambda: "kick/pedal" not in screen(sock), 10)
         time.sleep(3.0)  # the drummer's performance and the first frames
         rss_idle = rss_mib(pid)
         tmux(sock, "pipe-pane", "-o", f"cat > {out}")
@@ -88,12 +100,17 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
         time.sleep(seconds)
         size1, cpu1, w1 = out.stat().st_size, cpu_seconds(pid), time.monotonic()
         rss_play = rss_mib(pid)
-        # Key to screen, while playing: + and - alternately; the grid's header shows it.
+        # Key to screen, while playing: + and - alternately; the grid's header shows it
+        # (with the view instead of the editor: the next camera, named in the status line).
         lat = []
         velocity = 100
         for i in range(8):
-            key, velocity = ("+", velocity + 8) if i % 2 == 0 else ("-", velocity - 8)
-            want = re.compile(rf"\bvel(ocity)? {velocity}\b")  # the grid's header
+            if view_instead:
+                key, name = "v", CAMERAS[(i + 1) % len(CAMERAS)]
+                want = re.compile(rf"camera: {name}\b")
+            else:
+                key, velocity = ("+", velocity + 8) if i % 2 == 0 else ("-", velocity - 8)
+                want = re.compile(rf"\bvel(ocity)? {velocity}\b")  # the grid's header
             k0 = time.monotonic()
             tmux(sock, "send-keys", key)
             if wait_for(lambda want=want: want.search(screen(sock)), 5, step=0.004):
@@ -115,7 +132,21 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path) -> dict:
             "fps": frames, "cpu": 100 * (cpu1 - cpu0) / (w1 - w0), "rss_idle": rss_idle,
             "rss_play": rss_play, "grid_s": t_grid,
             "lat_med": statistics.median(lat) if lat else float("nan"),
-            "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat)}
+            "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat),
+            "key": "v" if view_instead else "+/-"}
+
+
+def median_run(mode: str, cols: int, rows: int, seconds: float, tmp: Path,
+               repeat: int) -> dict:
+    """The median of each figure over ``repeat`` runs (the worst latency: the worst)."""
+    runs = [run_one(mode, cols, rows, seconds, tmp, i) for i in range(repeat)]
+    out = dict(runs[0])
+    for k in ("kbps", "fps", "cpu", "rss_idle", "rss_play", "grid_s", "lat_med"):
+        out[k] = statistics.median(r[k] for r in runs)
+    out["lat_max"] = max(r["lat_max"] for r in runs)
+    out["lat_n"] = sum(r["lat_n"] for r in runs)
+    out["runs"] = repeat
+    return out
 
 
 def start_time(tmp: Path, label: str, cache: str, numba_cache: str | None,
@@ -172,28 +203,33 @@ def main() -> int:
     ap.add_argument("--sizes", default="120x40,80x24")
     ap.add_argument("--modes", default="halfblock,kitty,sixel,none")
     ap.add_argument("--starts-only", action="store_true", help="only the start times")
+    ap.add_argument("--skip-starts", action="store_true", help="no start times")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per row (medians)")
     args = ap.parse_args()
     if shutil.which("tmux") is None:
         print("bench_tui: tmux is not installed (apt-get install -y tmux): skipped")
         return 0
-    start_bench()
+    if not args.skip_starts:
+        start_bench()
     if args.starts_only:
         return 0
     # The runs below start warm, as a user's second start: the song's performance cached.
     subprocess.run([str(APP), "check-motion", str(SONG)], stdout=subprocess.DEVNULL, check=True)
     print(f"{'mode':<10} {'size':<7} {'KB/s':>7} {'fps':>5} {'CPU%':>5} {'RSS idle':>8} "
-          f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15}")
+          f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15} key")
     with tempfile.TemporaryDirectory() as tmp:
         for size in args.sizes.split(","):
             cols, rows = (int(v) for v in size.split("x"))
             for mode in args.modes.split(","):
-                r = run_one(mode, cols, rows, args.seconds, Path(tmp))
-                seen = "" if r["lat_n"] == 8 else f" ({r['lat_n']}/8 keys seen)"
+                r = median_run(mode, cols, rows, args.seconds, Path(tmp), args.repeat)
+                keys = 8 * args.repeat
+                seen = "" if r["lat_n"] == keys else f" ({r['lat_n']}/{keys} keys seen)"
                 print(f"{r['mode']:<10} {r['size']:<7} {r['kbps']:7.1f} {r['fps']:5.1f} "
                       f"{r['cpu']:5.0f} {r['rss_idle']:7.0f}M {r['rss_play']:7.0f}M "
-                      f"{r['grid_s']:6.1f} {r['lat_med']:7.0f}/{r['lat_max']:<5.0f}"
-                      f"{seen}",
+                      f"{r['grid_s']:6.1f} {r['lat_med']:7.0f}/{r['lat_max']:<5.0f}  "
+                      f"{r['key']}{seen}",
                       flush=True)
+        print(f"load average {os.getloadavg()[0]:.1f}")
     return 0
 
 
