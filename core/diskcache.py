@@ -63,7 +63,10 @@ def cache_dir() -> Path | None:
 
 
 def _private_dir(path: Path) -> bool:
-    """Make ``path`` (0700) if missing; True when it is the user's own and owner-only."""
+    """Make ``path`` (0700) if missing; True when it is the user's own and owner-only
+    (never where there are no Unix owners to check: no cache there)."""
+    if not hasattr(os, "getuid"):
+        return False
     try:
         path.mkdir(mode=0o700, parents=True, exist_ok=True)
         st = os.lstat(path)
@@ -179,7 +182,8 @@ _NUMPY_OK = {
     ("numpy.core.numeric", "_frombuffer"),
     ("builtins", "set"), ("builtins", "frozenset"), ("builtins", "complex"),
     ("builtins", "slice"), ("collections", "OrderedDict"), ("copyreg", "_reconstructor"),
-    ("builtins", "object"),
+    ("builtins", "object"), ("pathlib", "PosixPath"), ("pathlib", "PurePosixPath"),
+    ("pathlib", "WindowsPath"), ("pathlib", "PureWindowsPath"),
 }
 
 

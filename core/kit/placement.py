@@ -6,8 +6,11 @@ Shapes are the catalog's, as ``core.motion.collide`` and the renderer read them:
 a capped cylinder of its diameter and depth along its axis, a cymbal a thin disc, a stand's
 tube a thin cylinder. Two shapes overlap when a point of one's surface lies within
 ``CLEARANCE`` of the other (surface points every few cm; the clearance covers the gaps).
-The drummer is the catalog's ``[seat]`` figure (shoulders, torso, thighs), so the search
-needs no IK: it is a kit-model rule, cheap enough to run on every add.
+The drummer is the catalog's ``[seat]`` figure (shoulders, torso, thighs, calves to the
+pedals) and the way a stick and hand come to each hitpoint (a stick rising from it toward
+the nearer shoulder, then the hand and forearm), so the search needs no IK: it is a
+kit-model rule, cheap enough to run on every add. It is a proxy: check-motion (the IK and
+the collision model of ``core.motion``) is what says a place is playable.
 """
 from __future__ import annotations
 
@@ -23,6 +26,7 @@ CLEARANCE = 0.015  # m between two shapes (hoops, lugs and the sampling's gaps)
 RING = 24  # points on a drum's or cymbal's rim
 MAX_CANDIDATES = 600  # coarse samples of the search space before refining
 REFINE_ROUNDS = 4
+PARK = 0.8  # m from the throne: an empty floor stand goes at least this far out
 NEAR = 0.08  # m between bounding spheres below which two solids are sampled
 FAR = 0.10  # m beyond reach: a candidate this far out is judged on reach alone
 FLOOR_SPAN = 1.1  # m: a stand on the floor is searched within this of the throne
@@ -416,7 +420,7 @@ class _Problem:
                 into = -np.minimum.reduceat(_sd(self.access_pts, s), self.access_starts)
                 i = int(np.argmax(into))
                 if into[i] > short:
-                    short, blocker = float(into[i]), f"the way to {self.access_owner[i]}"
+                    short, blocker = float(into[i]), f"way:{self.access_owner[i]}"
         mine_acc = []
         lo, hi = self.reach
         far, heights, reaches = 0.0, [], []
@@ -434,7 +438,7 @@ class _Problem:
             if acc.radius > 0.02:  # the hand also passes its own drum's rim
                 g = max([g] + [-float(_sd(pts, o).min()) for o in own])
             if g > short:
-                short, blocker = g, "the way to it"
+                short, blocker = g, "own way"
         if far > 0 and far > short:
             blocker = "reach"
         short += max(far, 0.0)
@@ -445,6 +449,11 @@ class _Problem:
         if self.sib_height is not None and heights:
             cost += 0.5 * abs(float(np.mean(heights)) - self.sib_height)
             cost += 0.5 * max(0.0, float(np.mean(reaches)) - self.sib_reach)
+        if not self.sticks and self.top_parent is self.kit.root:
+            # An empty stand waits for its drum at the kit's edge, not among the legs.
+            at = w[self.chain[-1].id][:3, 3]
+            x0, _, z0 = self.kit.throne_position
+            cost += max(0.0, PARK - math.hypot(at[0] - x0, at[2] - z0))
         move = sum(abs(v - self.start[d]) * (0.2 if d.field == "rotation" else 1.0)
                    for d, v in zip(self.dofs, x))
         return short, cost + 0.05 * move, blocker
@@ -509,14 +518,25 @@ def place_part(kit: Kit, part_id: str) -> str:
     short, _, blocker, x = best
     if short > 1e-9:
         prob.set(x0)
-        why = ("its hitpoints are out of reach of the seat" if blocker == "reach"
-               else f"{blocker} is in the way" if blocker not in ("_drummer", "_throne")
-               else "the drummer is in the way")
+        why = _why(blocker)
         ranges = ", ".join(f"{d.part} {d.field[:3]} {'xyz'[d.axis]}" for d in prob.dofs)
         raise NoRoom(f"no room for {part_id} within its move limits ({ranges}): {why}")
     prob.set(x)
     moved = sorted({d.part for d, v, v0 in zip(prob.dofs, x, x0) if abs(v - v0) > 1e-6})
     return ", ".join(moved)
+
+
+def _why(blocker: str) -> str:
+    """What kept the best place from being free, in words."""
+    if blocker == "reach":
+        return "its hitpoints are out of reach of the seat"
+    if blocker in ("_drummer", "_throne"):
+        return "the drummer is in the way"
+    if blocker == "own way":
+        return "the sticks cannot get at it past the parts around it"
+    if blocker.startswith("way:"):
+        return f"it would stand in the sticks' way to {blocker[4:]}"
+    return f"{blocker} is in the way"
 
 
 def _better(a: tuple[float, float], b: tuple[float, float]) -> bool:
