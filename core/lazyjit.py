@@ -96,7 +96,7 @@ def _replace_everywhere(kernels: dict[int, LazyKernel]) -> None:
     kernel's callees from its module's globals when it compiles it)."""
     for mod in list(sys.modules.values()):
         d = getattr(mod, "__dict__", None)
-        if not d or not getattr(mod, "__name__", "").startswith(("core", "tui", "tests")):
+        if not isinstance(d, dict):
             continue
         for name, v in list(d.items()):
             if type(v) is LazyKernel and id(v) in kernels:
