@@ -62,13 +62,14 @@ def cache_dir() -> Path | None:
     return user_cache_dir()
 
 
-def _private_dir(path: Path) -> bool:
-    """Make ``path`` (0700) if missing; True when it is the user's own and owner-only
-    (never where there are no Unix owners to check: no cache there)."""
+def _private_dir(path: Path, make: bool = True) -> bool:
+    """Make ``path`` (0700) if missing and ``make``; True when it is the user's own and
+    owner-only (never where there are no Unix owners to check: no cache there)."""
     if not hasattr(os, "getuid"):
         return False
     try:
-        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        if make:
+            path.mkdir(mode=0o700, parents=True, exist_ok=True)
         st = os.lstat(path)
     except OSError:
         return False
@@ -81,12 +82,14 @@ def _own_file(st: os.stat_result) -> bool:
             and st.st_size <= MAX_BYTES)
 
 
-def _secret(root: Path) -> bytes | None:
+def _secret(root: Path, make: bool = True) -> bytes | None:
     path = root / "key"
     for _ in range(2):
         try:
             fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
         except FileNotFoundError:
+            if not make:
+                return None
             try:
                 fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
             except FileExistsError:
@@ -228,9 +231,10 @@ def load(kind: str, key: str, refs: dict | None = None):
     """The value stored under ``key`` (``content_hash`` of what it derives from), or None
     when there is none that can be trusted (see the module's docstring)."""
     root = cache_dir()
-    if root is None or not _private_dir(root) or not _private_dir(root / kind):
+    # Reading makes nothing: a cache that is not there is a miss.
+    if root is None or not _private_dir(root, False) or not _private_dir(root / kind, False):
         return None
-    secret = _secret(root)
+    secret = _secret(root, make=False)
     if secret is None:
         return None
     path = _entry_path(root, kind, key)

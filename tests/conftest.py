@@ -15,6 +15,9 @@ def _private_user_dirs(tmp_path, monkeypatch):
     """Settings, recovery files and imported kits of a test go to its own temp folder,
     never to the user's (and one test's autosave is never offered to the next)."""
     monkeypatch.setenv("DRUMTUTOR_HOME", str(tmp_path / "userhome"))
+    # No performance cache (core.diskcache) unless a test asks for one: every test derives
+    # what it checks, and leaves no cache folder behind (tests/motion/test_cached.py).
+    monkeypatch.setenv("DRUMTUTOR_CACHE", "off")
 
 
 @pytest.fixture(scope="session")
