@@ -218,7 +218,7 @@ def test_export_with_another_figure(tmp_path):
     (["-o", "x.bvh", "--fps", "0"], "--fps 0: must be 1..240"),
     (["-o", "x.bvh", "--seconds", "-2"], "--seconds -2: must be positive"),
     (["-o", "x.json", "--tempo", "500"], "--tempo 500: must be 1..200"),
-    (["-o", "nowhere/x.bvh"], "no such folder"),
+    (["-o", "nowhere/x.bvh"], "the folder nowhere does not exist"),
     (["-o", "x.bvh", "--drummer", "none.wrl"], "none.wrl: no such file"),
 ])
 def test_bad_options_are_one_line(tmp_path, capsys, monkeypatch, args, words):
