@@ -7,9 +7,9 @@
 
 Each instrument becomes the hitpoint of the part whose role it plays (from its name:
 ``h2common.role_of``); the parts stand where the default kit (a standard right-handed
-5-piece) has them, and a second crash, a splash, a china or a cowbell are added with the
-catalog's operations (``core.kit.ops.add_part``) on the kick's cymbal arms and cowbell
-mount. Parts and stick hitpoints that no instrument plays are removed. Toms beyond the
+5-piece) has them, and a second crash, a splash or a china are added with the catalog's
+operations (``core.kit.ops.add_part``) on the kick's cymbal arms, a cowbell on a clamp on
+a cymbal stand where it fits (``add_cowbell``). Parts and stick hitpoints that no instrument plays are removed. Toms beyond the
 default kit's three, and hand drums a stick can play (``h2common.hand_drum_of``: djembes,
 duns, congas ... ranked by pitch among the toms; their bells on the cowbell), are added
 where they fit beside the others (``add_tom``: the kit editor's placement), the
@@ -251,8 +251,7 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
                 unplaced.append(f"{ins.name} (a second cowbell: its notes play {bell})")
                 continue
             if role == "cowbell":
-                mount = ops.add_part(kit, "kick", "cowbell-mount")
-                part = ops.add_part(kit, mount.id, "cowbell")
+                part = add_cowbell(kit)
             else:
                 if arms >= 2:
                     raise ops.KitEditError("both cymbal arms are taken")
@@ -326,6 +325,23 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
 TOM_CARRIERS = {"rack-tom": (("root", "snare-stand"), ("cymbal-stand", "tom-clamp"),
                              ("cymbal-boom-stand", "tom-clamp")),
                 "floor-tom": (("root", "floortom-legs"),)}
+
+
+def add_cowbell(kit: Kit):
+    """A cowbell where the drummer reaches it: on a clamp on a cymbal stand's tube where it
+    fits (the kit editor's placement), else on the kick's mount as the catalog has it."""
+    from core.kit import ops
+
+    for parent in [p for p in kit.parts() if p.type in ("cymbal-stand", "cymbal-boom-stand")]:
+        if "cowbell-mount" not in ops.allowed_children(kit, parent.id):
+            continue
+        mount = ops.add_part(kit, parent.id, "cowbell-mount", place=True)
+        try:
+            return ops.add_part(kit, mount.id, "cowbell", place=True)
+        except ops.KitEditError:
+            ops.remove_part(kit, mount.id)
+    mount = ops.add_part(kit, "kick", "cowbell-mount")
+    return ops.add_part(kit, mount.id, "cowbell")
 
 
 def add_tom(kit: Kit, kind: str) -> str | None:

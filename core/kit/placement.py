@@ -83,8 +83,10 @@ def part_solids(kit: Kit, part: Part, m: np.ndarray) -> list[Solid]:
     if spec.family == "stand" and spec.children:
         if not part.children:  # an empty stand: its tube up to where its first child goes
             rule = next(iter(spec.children.values()))
-            return [_cyl(pid, m, (0, rule.mounts[0][1] / 2, 0), (0, 1, 0), 0.016,
-                         rule.mounts[0][1] / 2)] if spec.shape != "legs" else []
+            y = rule.mounts[0][1]
+            if spec.shape == "legs":  # the legs' footprint, as wide as a floor tom
+                return [_cyl(pid, m, (0, y / 2, 0), (0, 1, 0), 0.2, y / 2)]
+            return [_cyl(pid, m, (0, y / 2, 0), (0, 1, 0), 0.016, y / 2)]
         child = part.children[0]
         top = np.asarray(kit.local_matrix(part, child)[:3, 3], float)
         if child.spec.family == "drum":  # the basket (or the legs' brackets) under it
@@ -162,7 +164,7 @@ def _cross(a, b) -> np.ndarray:
 
 _RINGS = {k: np.stack([np.cos(np.linspace(0, 2 * np.pi, k, endpoint=False)),
                        np.sin(np.linspace(0, 2 * np.pi, k, endpoint=False))], axis=1)
-          for k in (6, RING)}
+          for k in (4, RING)}
 
 
 def _samples(s: Solid) -> np.ndarray:
@@ -172,9 +174,11 @@ def _samples(s: Solid) -> np.ndarray:
     u /= math.sqrt(float(u @ u))
     v = _cross(ax, u)
     tube = s.radius < 0.05
-    n = max(2, int(2 * s.half / (0.04 if tube else 0.06)) + 1)
+    # A tube's rings 1.5 cm apart (a cymbal is 1.5 cm thick at least: a tube crossing one
+    # cannot slip between them); 4 points a ring leave < 1.5 mm of a 4.5 cm tube unseen.
+    n = max(2, int(2 * s.half / (0.015 if tube else 0.06)) + 1)
     hs = np.linspace(-s.half, s.half, n)
-    cs = _RINGS[6 if tube else RING]
+    cs = _RINGS[4 if tube else RING]
     ring = cs[:, :1] * u + cs[:, 1:] * v  # (K, 3)
     centres = s.centre + hs[:, None] * ax  # (n, 3)
     pts = (centres[:, None, :] + s.radius * ring[None, :, :]).reshape(-1, 3)
@@ -327,10 +331,10 @@ class _Problem:
         sib_h = [(w[r.part.id][:3, :3] @ np.asarray(r.hitpoint.position) + w[r.part.id][:3, 3])
                  for r in kit.hitpoints() if r.part.role in roles and r.part.id not in
                  self.moving and r.hitpoint.kind in STICK_KINDS]
-        apts = [_samples(a) for a in self.access]
+        self.access_pts = [_samples(a) for a in self.access]
         self.access_owner = [a.part for a in self.access]
-        self.access_pts = np.concatenate(apts) if apts else np.zeros((0, 3))
-        self.access_starts = np.cumsum([0] + [len(x) for x in apts])[:-1]
+        self.access_c = np.array([a.centre for a in self.access]).reshape(-1, 3)
+        self.access_bound = np.array([math.hypot(a.radius, a.half) for a in self.access])
         self.sib_height = float(np.mean([p[1] for p in sib_h])) if sib_h else None
         self.sib_reach = float(np.mean([np.linalg.norm(self.shoulders - p, axis=1).min()
                                         for p in sib_h])) if sib_h else None
@@ -338,7 +342,8 @@ class _Problem:
     def _access(self, pid: str, hp, w) -> list[Solid]:
         """The way a stick comes to a hitpoint: the stick rising ``stick_angle`` toward the
         nearer shoulder for ``stick_grip`` metres, then the hand and forearm from the grip
-        ``ACCESS_SHARE`` of the way to the shoulder (the catalog's ``[seat]``)."""
+        ``ACCESS_SHARE`` of the way to the shoulder, and the tip's lift along the surface's
+        normal (the catalog's ``[seat]``)."""
         seat = self.kit.catalog.seat
         m = w[pid]
         p = m[:3, :3] @ np.asarray(hp.position) + m[:3, 3]
@@ -350,7 +355,11 @@ class _Problem:
         grip = p + d * seat["stick_grip"]
         a = p + d * 0.04 + np.array([0.0, 0.012, 0.0])
         elbow = grip + ACCESS_SHARE * (sh - grip)
-        return [_tube(pid, a, grip, 0.012), _tube(pid, grip, elbow, seat["access_radius"])]
+        # The tip's swing: it lifts off the surface before each stroke.
+        n = m[:3, 1] if self.obj[pid].spec.shape != "kick-shell" else -m[:3, 2]
+        lift = p + n * 0.02, p + n * seat["stick_lift"]
+        return [_tube(pid, a, grip, 0.012), _tube(pid, grip, elbow, seat["access_radius"]),
+                _tube(pid, *lift, 0.012)]
 
     def _matrices(self) -> dict[str, np.ndarray]:
         """World matrices of the moving parts only (the rest of the kit stays put)."""
@@ -416,11 +425,13 @@ class _Problem:
         # The sticks' ways: the new part's to its hitpoints past everything else, and the
         # old ones' past the new part.
         if len(self.access_owner):
-            for s in mine:
-                into = -np.minimum.reduceat(_sd(self.access_pts, s), self.access_starts)
-                i = int(np.argmax(into))
-                if into[i] > short:
-                    short, blocker = float(into[i]), f"way:{self.access_owner[i]}"
+            for s in mine:  # only the ways whose bounding spheres come near
+                near = np.flatnonzero(np.linalg.norm(self.access_c - s.centre, axis=1)
+                                      - self.access_bound - math.hypot(s.radius, s.half) < 0)
+                for i in near:
+                    into = -float(_sd(self.access_pts[i], s).min())
+                    if into > short:
+                        short, blocker = into, f"way:{self.access_owner[i]}"
         mine_acc = []
         lo, hi = self.reach
         far, heights, reaches = 0.0, [], []

@@ -364,3 +364,18 @@ def test_more_toms_than_the_default_kit_are_added_where_they_fit(tmp_path):
     lost = [line for line in imp.lines if "more than there is room" in line]
     assert len(lost) == 6 - placed
     imp.close()
+
+
+def test_the_cowbell_hangs_where_the_drummer_reaches_it(tmp_path):
+    """Not behind the kick (the kick's own cowbell mount is out of reach): on a clamp on a
+    cymbal stand, clear of the other parts, its hitpoint within reach of a shoulder."""
+    from core.kit import placement
+
+    imp = h2kit.read(small_kit(tmp_path / "Tiny"))
+    kit = imp.kit
+    (bell,) = [p for p in kit.parts() if p.role == "cowbell"]
+    stand = kit.parent_of(kit.parent_of(bell))
+    assert stand.type in ("cymbal-stand", "cymbal-boom-stand")
+    assert placement.reachable(kit, f"{bell.id}/body")
+    assert [o for o in placement.overlaps(kit, 0.0) if bell.id in o[:2]] == []
+    imp.close()
