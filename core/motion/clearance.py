@@ -88,13 +88,22 @@ def repair(planner: ArmPlanner, arms: dict[str, ArmTrack], sample, length: float
     for _ in range(ROUNDS):
         if not len(frames):
             break
-        bad = crossing_mask(planner.rig, sample(frames), MARGIN)
+        poses = sample(frames)
+        bad = crossing_mask(planner.rig, poses, MARGIN)
         if not bad.any():
             break
+        # The hand over the other first (on a mirrored kit the same hand as on the kit
+        # itself, not the same name): it is the one that goes higher.
+        wrists = {side: forward_many(planner.rig, poses[bad])[0][
+            :, planner.rig.skel.index(f"{SIDE_PREFIX[side]}_wrist"), 1]
+            for side in arms} if len(arms) == 2 else None
         touched = set()
         moved = 0
-        for t in frames[bad]:
-            for side, track in arms.items():
+        for n, t in enumerate(frames[bad]):
+            order = list(arms.items())
+            if wrists is not None and wrists["LH"][n] > wrists["RH"][n]:
+                order.reverse()
+            for side, track in order:
                 k = int(np.searchsorted(track.times, t, side="right")) - 1
                 for kk in (k, k + 1):
                     if (side, kk) in touched or kk not in track.air:

@@ -107,14 +107,13 @@ def case_id(song: str, tempo: str, kit: str) -> str:
 
 # Measured when marked (see the module docstring); the reason is what was wrong then.
 KNOWN: dict[str, str] = {
-    'tom-fill-100pc-mirror': 'collision 32 mm (r_stick ~ l_forearm)',
     'tom-fill-100pc-ride-far-right-high': 'collision 27 mm (r_upperarm ~ l_hand); tip 17.4 m/s in the air',
     'funk-16ths-40-hihat-16cm-lower': 'collision 137 mm (r_upperarm ~ head); tip 20.3 m/s in the air',
     'funk-16ths-100pc-hihat-16cm-lower': 'collision 66 mm (r_hand ~ l_hand); tip 20.8 m/s in the air',
     'funk-16ths-200-hihat-16cm-lower': 'collision 77 mm (r_hand ~ l_hand); tip 26.1 m/s in the air',
-    'rock-beat-40-hihat-16cm-lower': 'collision 16 mm (r_stick ~ hihat/cymbals)',
-    'rock-beat-100pc-hihat-16cm-lower': 'collision 69 mm (r_forearm ~ l_upperarm); tip 20.2 m/s in the air',
-    'rock-beat-200-hihat-16cm-lower': 'collision 55 mm (r_forearm ~ l_upperarm); tip 16.1 m/s in the air',
+    'rock-beat-40-hihat-16cm-lower': 'collision 31 mm (r_forearm ~ l_upperarm)',
+    'rock-beat-100pc-hihat-16cm-lower': 'collision 71 mm (r_forearm ~ l_upperarm); tip 20.2 m/s in the air',
+    'rock-beat-200-hihat-16cm-lower': 'collision 52 mm (r_forearm ~ l_upperarm); tip 16.1 m/s in the air',
     'shuffle-40-hihat-16cm-lower': 'collision 96 mm (r_forearm ~ torso_l1)',
     'shuffle-100pc-hihat-16cm-lower': 'collision 128 mm (r_upperarm ~ head); tip 24.0 m/s in the air',
     'shuffle-200-hihat-16cm-lower': 'collision 77 mm (r_hand ~ l_hand); tip 16.1 m/s in the air',
