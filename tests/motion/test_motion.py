@@ -41,12 +41,12 @@ def kit_and_rig(lefty: bool):
 def test_every_demo_is_played_cleanly(song_path, tempo, lefty):
     kit, rig = kit_and_rig(lefty)
     song, _ = load_song(song_path, kit)
-    if song_path.stem == "tom-fill" and (tempo == 60 or (tempo == 120 and lefty)):
+    if song_path.stem == "tom-fill" and tempo == 60:
         # The fill's sticking puts the left hand on the floor tom (far right) a moment
         # before and after the right hand's crash (far left): the arms cross there, the
-        # right over the left (core/motion/reroute.py); the two still touch in a frame
-        # at 60 BPM and, on the mirrored kit, for a few frames at 120.
-        pytest.xfail("tom fill: L back from the floor tom under R's crash, the arms touch")
+        # right over the left (core/motion/reroute.py); at 60 BPM the two still touch in
+        # one frame.
+        pytest.xfail("tom fill at 60 BPM: L back from the floor tom under R, one frame touching")
     perf = Performance.build(kit, song, tempo, rig=rig)
     checks, s = check_performance(perf)
     assert s["max_tip_error_m"] < 0.01
