@@ -424,12 +424,18 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
             return lim.w_crossed
         cost = lim.w_tangle
         # The lead hand keeping time over the other on a drum, as on a hi-hat set low:
-        # its stick comes down onto the cymbal from above, so it is cramped, not tangled.
+        # the drummer keeps the lead hand crossed over the other and lifts it (its stick
+        # comes down onto the cymbal from above), so it is the normal crossed position.
+        # Only an instant where both sticks come down together (the backbeat under the
+        # hat) is cramped: charging the cramp at every instant of a groove made swapping
+        # the hands' roles on each backbeat cheaper than staying crossed.
         over = (pr[1] - pl[1]) * (1.0 if lead == "RH" else -1.0)
         lead_hit, other_hit = (rs.hit, ls.hit) if lead == "RH" else (ls.hit, rs.hit)
         if over > -0.02 and geo.role[lead_hit] in ("hihat", "ride") and geo.role[
                 other_hit] not in CYMBAL_ROLES:
-            cost = lim.w_crossed + lim.w_flat_cross * (0.12 - over) / 0.12
+            cost = lim.w_crossed
+            if rs.time == now and ls.time == now:
+                cost += lim.w_flat_cross * (0.12 - over) / 0.12
         # The other hand struck a moment ago and is already on its way (a run moving
         # around the kit): the arms pass, they do not stay tangled.
         idle = ls if rs.time >= ls.time else rs

@@ -87,9 +87,6 @@ def low_hihat(kit):
     return kit
 
 
-@pytest.mark.xfail(strict=False, reason="default kit re-seated (decision 0009: throne 12 cm back, "
-                   "snare, toms, crash moved): the planner's geometry costs now choose the other "
-                   "hand here (funk, rock, shuffle); the planner's tuning for the new kit is still to do")
 @pytest.mark.parametrize("path", DEMOS, ids=[p.stem for p in DEMOS])
 def test_a_low_hihat_does_not_swap_the_hands_on_the_backbeat(path):
     song, kit = load_song(path)
