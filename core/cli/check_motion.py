@@ -83,6 +83,9 @@ def run(args) -> int:
     if s["min_thigh_clearance_mm"] is not None:
         print(f"thigh clearance from the kit: {s['min_thigh_clearance_mm']:.1f} mm "
               f"({s['min_thigh_clearance_pair']}; negative: through it)")
+    if s.get("max_torso_yaw_deg") is not None:
+        print(f"torso: turned up to {s['max_torso_yaw_deg']:.1f}°, leant up to "
+              f"{s['max_torso_lean_deg']:.1f}° more than seated")
     cols = s["collisions"]
     deep = [c for c in cols if c["max_mm"] > THRESHOLDS["collision_mm"]]
     print(f"collisions: deepest {s['max_penetration_mm']:.1f} mm; {len(deep)} pairs deeper than "

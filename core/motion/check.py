@@ -64,6 +64,10 @@ class StrokeCheck:
     joint: str | None = None
     # The thighs' least clearance from the kit (mm; negative: penetration) near the stroke.
     thigh_clearance_mm: float | None = None
+    # The trunk at the stroke (core.motion.torso): turned (+ to the left) and leant
+    # forward beyond the seated lean, degrees.
+    torso_yaw_deg: float | None = None
+    torso_lean_deg: float | None = None
 
 
 @dataclass
@@ -256,7 +260,18 @@ def check_performance(perf: Performance, fps: float = CHECK_FPS) -> tuple[list[S
             if np.isfinite(v):
                 c.thigh_clearance_mm = float(v) * 1000.0
     _speeds(perf, sw, out)
+    _torso(perf, out)
     return out, summarize(out, sw, perf)
+
+
+def _torso(perf: Performance, out: list[StrokeCheck]) -> None:
+    torso = getattr(perf, "torso", None)
+    if torso is None or not out:
+        return
+    deg = torso.degrees_at(np.array([c.time for c in out]))
+    for c, (yaw, lean) in zip(out, deg):
+        c.torso_yaw_deg = round(float(yaw), 3)
+        c.torso_lean_deg = round(float(lean), 3)
 
 
 def _speeds(perf: Performance, sw: Sweep, out: list[StrokeCheck]) -> None:
@@ -374,6 +389,11 @@ def summarize(checks: list[StrokeCheck], sw: Sweep | None = None,
         else:
             out["min_thigh_clearance_mm"] = None
             out["min_thigh_clearance_pair"] = None
+    torso = getattr(perf, "torso", None) if perf is not None else None
+    if torso is not None and sw is not None and len(sw.times):
+        deg = torso.degrees_at(sw.times)
+        out["max_torso_yaw_deg"] = round(float(np.abs(deg[:, 0]).max()), 3)
+        out["max_torso_lean_deg"] = round(float(np.abs(deg[:, 1]).max()), 3)
     out["breaches"] = breaches(out)
     return out
 

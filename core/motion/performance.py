@@ -18,6 +18,7 @@ from core.motion.pedals import pedal_transforms
 from core.motion.plan import planned_strokes
 from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
+from core.motion.torso import TorsoTrack, plan_torso, resolve_arms
 from core.song.model import Song
 from core.timeline import Stroke, length_seconds
 
@@ -42,6 +43,7 @@ class Performance:
     planner: ArmPlanner
     _times: list[float] | None = None
     _world: dict | None = None
+    torso: TorsoTrack | None = None  # the trunk's turn and lean (core.motion.torso)
 
     @classmethod
     def build(cls, kit: Kit, song: Song, tempo: float | None = None, planner: str | None = None,
@@ -63,6 +65,10 @@ class Performance:
                 for f in FEET}
         perf = cls(kit, song, tempo, ss, length, rig, arms, feet, np.zeros((1, 2)), ap)
         clearance.repair(ap, arms, perf._body_angles, length)
+        # The trunk turns toward what the arm would reach badly; the arm keys there are
+        # solved again from the turned shoulders (after the repair, which solves upright).
+        perf.torso = plan_torso(ap, ss, length)
+        resolve_arms(ap, arms, perf.torso)
         perf.head_yaw_pitch = perf._head_track()
         return perf
 
@@ -70,6 +76,8 @@ class Performance:
     def _body_angles(self, times: np.ndarray) -> np.ndarray:
         """Arms and feet at ``times`` (F,), head level: (F, J, 3)."""
         out = np.repeat(self.rig.seated[None], len(times), axis=0)
+        if self.torso is not None:
+            self.torso.apply(self.rig, out, times)
         for track in (*self.arms.values(), *self.feet.values()):
             out[:, track.joints] = track.sample(times)
         return out

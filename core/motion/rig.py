@@ -12,8 +12,8 @@ import numpy as np
 
 from core.hanim import drummer as D
 from core.ik import Chain, FrameSolver, RootTransform, Skeleton
-from core.ik.seating import seat
 from core.kit.model import Kit
+from core.motion.seating import fit_seat
 
 SIDES = ("RH", "LH")
 SIDE_PREFIX = {"RH": "r", "LH": "l", "RF": "r", "LF": "l"}
@@ -88,7 +88,12 @@ class DrummerRig:
         # board down to the pedal's hitpoint (heel-down technique).
         up = {f: None if p is None else p + np.array([0.0, PEDAL_TRAVEL, 0.0])
               for f, p in feet.items()}
-        sp = seat(skel, throne_height, up["RF"], up["LF"], throne_position)
+        # Seated on the throne, the legs clear of the kit where a drummer manages it
+        # (core.motion.seating: further back on the seat, the feet turned on the pedals).
+        # A fitted figure's throne is already placed for its legs (Figure.throne); its
+        # hips stay where that puts them (moved, the tall test figure's hand fell 4 mm
+        # short of the hi-hat's edge).
+        sp = fit_seat(skel, kit, throne_height, up, throne_position, move=figure.is_default)
         pose = sp.angles.copy()
         # Drummers sit leaning slightly forward: it brings the shoulders over the kit.
         for name, lean in LEAN.items():
@@ -175,9 +180,18 @@ class DrummerRig:
     def elbow_hang(self, side: str, pose: np.ndarray | None = None) -> np.ndarray:
         """Where the elbow hangs at ease in ``pose`` (default: seated)."""
         p = SIDE_PREFIX[side]
-        sh = self.joint_world(self.seated if pose is None else pose, f"{p}_shoulder")
         out = ELBOW_HANG * np.array([-1.0 if side == "RH" else 1.0, 1.0, 1.0])
-        return sh + self.geometry[side].upper * out
+        if pose is None or pose is self.seated:
+            return self.joint_world(self.seated, f"{p}_shoulder") + self.geometry[side].upper * out
+        # A turned or leant trunk (core.motion.torso) carries the hang with it.
+        j = self.skel.index(f"{p}_shoulder")
+        par = int(self.skel.parent[j])
+        pos, rot = self.forward(pose)
+        if par >= 0:
+            _, rot0 = self.forward(self.seated)
+            if not np.allclose(rot[par], rot0[par], rtol=0.0, atol=1e-12):
+                out = rot[par] @ rot0[par].T @ out
+        return pos[j] + self.geometry[side].upper * out
 
     def elbow_goal(self, side: str, tip: np.ndarray, direction: np.ndarray,
                    pose: np.ndarray | None = None) -> np.ndarray:
