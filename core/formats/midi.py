@@ -20,7 +20,13 @@ before another is a flam; two such within 90 ms are a drag. Our export writes th
 
 Hi-hat: the pedal controller (CC 4) says how far the hats are closed; an open hi-hat note
 played with them at least ``HALF_CC`` closed is half-open. Export sends CC 4 = 0 before an
-open note, ``HALF_OUT_CC`` before a half-open one, 127 before a closed one.
+open note, ``HALF_OUT_CC`` before a half-open one, 127 before a closed one. GM's note is
+the sound (42 closed, 46 open), not where the stick met the hats: export also sends the
+place on CC 16 (``midifile.HIHAT_PLACE_CC``) and marks the file, and import reads it back
+from marked files, so a closed edge stroke stays on the edge.
+
+Velocity: ours run 1..128, MIDI's 1..127; a 128 goes out as 127 with the High Resolution
+Velocity Prefix (CC 88) and comes back as 128 (``midifile.VELOCITY_LSB_CC``).
 """
 from __future__ import annotations
 
@@ -58,8 +64,10 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
     pmap = MAPS[name]
     label = "Roland TD-11 (Groove MIDI Dataset)" if name == "td11" else "General MIDI"
     report.remarks.append(f"pitch map: {label}")
-    _, meters = _meters(perf, path, report)
+    first_meter, meters = _meters(perf, path, report)
     tempo = _tempo(perf, report)
+    song_meter, tempo = _song_own(perf, first_meter, tempo)
+    tempos = _tempo_changes(perf, tempo, report)
     kmap = KitMap(kit)
     # Map every hit to a hitpoint (or report it).
     mapped = []
@@ -71,6 +79,9 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
         if snd.role == "hihat" and snd.hihat == "open" and h.cc4 is not None \
                 and h.cc4 >= HALF_CC:
             snd = Sound(snd.role, snd.which, snd.art, "half", snd.name + " half-open")
+        if perf.ours and snd.role == "hihat" and snd.art != "pedal" and h.place is not None:
+            snd = Sound(snd.role, snd.which, "edge" if h.place >= 64 else "bow", snd.hihat,
+                        snd.name, exact=True)
         target = kmap.target(snd)
         if target is None:
             report.issues.append(_issue(h, snd.name or f"note {h.pitch}",
@@ -89,7 +100,7 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
             continue
         t = h.beats * TICKS_PER_QUARTER
         q = round(t) if exact else _snap(t, meters_at(meters, t).allows_offsets)
-        if q % 3 == 2 and _bar_line_after(q, meters):
+        if q % 3 == 2 and _bar_line_after(q, meters, path):
             q += 1  # a third before a bar line is the bar line (a block cannot start early)
         report.errors_ms.append(abs(q - t) * 60.0 / (perf.bpm_at(h.beats) * TICKS_PER_QUARTER)
                                 * 1000.0)
@@ -99,7 +110,11 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
                                 1 + {"flam": 1, "drag": 2}.get(grace or "", 0)))
     title = perf.title if perf.title and perf.title != "Midi Drums" else path.stem
     try:
-        song = build_song(kit, placings, meters, tempo, title, report)
+        # Our files (since they say the song's own tempo) end where the song ends.
+        end_tick = (round(perf.end_beats * TICKS_PER_QUARTER)
+                    if perf.ours and perf.song_text and perf.end_beats is not None else None)
+        song = build_song(kit, placings, meters, tempo, title, report, end_tick, tempos,
+                          song_meter, end_exact=end_tick is not None)
     except TooLong as exc:
         raise MidiError(f"too long to import: {exc}", path) from None
     assert report.placed + report.reported == report.notes_in, "a note was lost"
@@ -127,10 +142,13 @@ def meters_at(meters: list[tuple[int, Meter]], tick: float) -> Meter:
     return m
 
 
-def _bar_line_after(q: int, meters) -> bool:
+def _bar_line_after(q: int, meters, path) -> bool:
     from core.formats.builder import bar_starts
 
-    starts, _ = bar_starts(meters, q + 1)
+    try:
+        starts, _ = bar_starts(meters, q + 1)
+    except TooLong as exc:  # a note past the bar limit (found by fuzzing)
+        raise MidiError(f"too long to import: {exc}", path) from None
     return (q + 1) in starts
 
 
@@ -158,15 +176,61 @@ def _meters(perf, path, report) -> tuple[Meter, list[tuple[int, Meter]]]:
         m = Meter(num, den)
         if out and out[-1][0] == tick:
             out[-1] = (tick, m)
-        elif not out or out[-1][1] != m:
+        else:  # the same meter again is kept too: a bar starts there (after a short one)
             out.append((tick, m))
     if out[0][0] != 0:
         out.insert(0, (0, out[0][1]))
-    if len(out) > 1:
+    changes = [(t, m) for i, (t, m) in enumerate(out) if i and m != out[i - 1][1]]
+    if changes:
         report.remarks.append("meter changes: " + ", ".join(
-            f"{m} at beat {t / TICKS_PER_QUARTER + 1:g}" for t, m in out[1:])
-            + f" (the song is in {out[0][1]}; other bars become blocks of their own length)")
+            f"{m} at beat {t / TICKS_PER_QUARTER + 1:g}" for t, m in changes)
+            + f" (kept: the bars from each are blocks in that meter; the song is in "
+              f"{out[0][1]})")
     return out[0][1], out
+
+
+def _song_own(perf, meter: Meter, tempo: float) -> tuple[Meter, float]:
+    """The song's own meter and tempo: as our files say them (``SONG_PREFIX``), else the
+    first meter and the tempo held longest."""
+    if not perf.ours or not perf.song_text:
+        return meter, tempo
+    words = perf.song_text.split()
+    try:
+        i, j = words.index("tempo"), words.index("meter")
+        own_tempo, own_meter = float(words[i + 1]), Meter.parse(words[j + 1])
+    except (ValueError, IndexError):
+        return meter, tempo
+    lo, hi = TEMPO_RANGE
+    if (own_meter.numerator, own_meter.denominator) not in SUPPORTED_METERS \
+            or not lo <= own_tempo <= hi:
+        return meter, tempo
+    return own_meter, own_tempo
+
+
+def _tempo_changes(perf, song_tempo: float, report) -> list[tuple[int, float]]:
+    """(tick, BPM) where each tempo takes effect, from the first: the blocks are split at
+    them and each plays at its own. BPM to 0.01 (MIDI keeps microseconds per quarter); a
+    change off the 1/32 grid is moved to the nearest step (said in the report)."""
+    lo, hi = TEMPO_RANGE
+    out: list[tuple[int, float]] = []
+    moved = 0
+    for beats, bpm in perf.tempos:
+        t = beats * TICKS_PER_QUARTER
+        tick = round(t / 3) * 3
+        moved += abs(tick - t) > EXACT
+        bpm = min(hi, max(lo, round(bpm, 2)))
+        if abs(bpm - song_tempo) <= 0.01:  # the song's, as microseconds per quarter keep it
+            bpm = song_tempo
+        if out and out[-1][0] == tick:
+            out[-1] = (tick, bpm)
+        elif not out or out[-1][1] != bpm:
+            out.append((tick, bpm))
+    if not out or out[0][0] != 0:
+        out.insert(0, (0, song_tempo if not out else out[0][1]))
+    if moved:
+        report.remarks.append(f"{moved} tempo change(s) off the 1/32 grid: moved to the "
+                              "nearest step")
+    return out
 
 
 def _tempo(perf, report) -> float:
@@ -183,8 +247,9 @@ def _tempo(perf, report) -> float:
     distinct = sorted(set(used))
     if len(distinct) > 1:
         report.remarks.append(
-            f"{len(used) - 1} tempo changes ({distinct[0]:g}..{distinct[-1]:g} BPM): the song "
-            f"plays at {bpm:g} BPM throughout (one tempo per song); the grid follows the beats")
+            f"{len(used) - 1} tempo changes ({distinct[0]:g}..{distinct[-1]:g} BPM): kept, the "
+            f"blocks split at them, each at its tempo; the song's tempo is {bpm:g} BPM (held "
+            f"longest)")
     lo, hi = TEMPO_RANGE
     if not lo <= bpm <= hi:
         report.remarks.append(f"tempo {bpm:g} BPM is outside {lo:g}..{hi:g}: set to the limit")
@@ -243,36 +308,65 @@ def notes_of(song: Song, kit) -> tuple[list[OutNote], list[str]]:
     out: list[OutNote] = []
     skipped: list[str] = []
     start = 0
-    beats_per_s = song.tempo / 60.0
     for bi, block in enumerate(song.blocks):
+        beats_per_s = song.tempo_of(bi) / 60.0
         for (hid, step), note in sorted(block.notes.items(), key=lambda x: (x[0][1], x[0][0])):
             ref = refs.get(hid)
             pitch = kmap.pitch(hid, note.hihat) if ref is not None else None
             if pitch is None:
                 skipped.append(f"block {bi + 1} step {step}: {hid} has no General MIDI note")
                 continue
-            cc4 = None
+            cc4 = place = None
             if ref.part.role == "hihat":
                 if pitch == 46:
                     cc4 = HALF_OUT_CC if note.hihat == "half" else 0
                 else:
                     cc4 = 127
+                where = kmap.hihat_place(hid)
+                place = None if where is None else 127 if where == "edge" else 0
             beats = ((start + step) * 3 + note.offset) / TICKS_PER_QUARTER
-            out.append(OutNote(beats, pitch, note.velocity, cc4))
+            out.append(OutNote(beats, pitch, note.velocity, cc4, place))
             if note.grace:
                 from core.song.model import GRACE_VELOCITY
 
                 vel = max(1, round(note.velocity * GRACE_VELOCITY))
                 for lead in GRACE_LEADS[note.grace]:
-                    out.append(OutNote(max(0.0, beats - lead * beats_per_s), pitch, vel, cc4))
+                    out.append(OutNote(max(0.0, beats - lead * beats_per_s), pitch, vel, cc4,
+                                       place))
         start += block.length
     return out, skipped
 
 
+def changes_of(song: Song) -> tuple[list[tuple[float, float]], list[tuple[float, int, int]]]:
+    """The tempo changes (beats, BPM) and meter events (beats, num, den) after the song's
+    first: where a block's tempo differs from the block before, and where a block's meter
+    differs or the block before was shorter than its bar (a bar starts again there)."""
+    tempos: list[tuple[float, float]] = []
+    meters: list[tuple[float, int, int]] = []
+    start = 0
+    for bi, block in enumerate(song.blocks):
+        if bi:
+            beats = start * 3 / TICKS_PER_QUARTER
+            if song.tempo_of(bi) != song.tempo_of(bi - 1):
+                tempos.append((beats, song.tempo_of(bi)))
+            m, prev = song.meter_of(bi), song.meter_of(bi - 1)
+            if m != prev or song.blocks[bi - 1].length < prev.bar_steps:
+                meters.append((beats, m.numerator, m.denominator))
+        start += block.length
+    return tempos, meters
+
+
 def write(song: Song, kit, path: str | Path) -> list[str]:
-    """Export ``song`` as a type-0 General MIDI drum file (atomic). Returns warnings."""
+    """Export ``song`` as a type-0 General MIDI drum file (atomic): each block's tempo
+    and meter as tempo and time-signature changes, the song's own in a text event (so
+    the file imports back to the same song). Returns warnings."""
     notes, skipped = notes_of(song, kit)
-    data = write_file(path, notes, float(song.tempo),
-                      (song.meter.numerator, song.meter.denominator), song.title)
+    tempos, meters = changes_of(song)
+    m0 = song.meter_of(0) if song.blocks else song.meter
+    data = write_file(path, notes, song.tempo_of(0) if song.blocks else float(song.tempo),
+                      (m0.numerator, m0.denominator), song.title,
+                      tempo_changes=tempos, meter_changes=meters,
+                      song_text=f"tempo {float(song.tempo)!r} meter {song.meter}",
+                      end_beats=song.length_steps * 3 / TICKS_PER_QUARTER)
     write_bytes_atomic(path, data)
     return skipped

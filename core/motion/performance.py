@@ -9,7 +9,7 @@ import numpy as np
 
 from core.hanim import drummer as D
 from core.kit.model import Kit
-from core.motion import clearance, drums
+from core.motion import clearance, drums, reroute
 from core.motion.arms import ArmPlanner, ArmTrack, build_arm_track
 from core.motion.collide import forward_many
 from core.motion.head import HEAD_CLOCK, head_angles
@@ -20,6 +20,7 @@ from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
 from core.motion.torso import TorsoTrack, plan_torso, resolve_arms
 from core.song.model import Song
+from core.tempomap import played_tempos
 from core.timeline import Stroke, length_seconds
 
 PEDAL_LAG = 0.015  # s: the pedal board follows the foot this late
@@ -55,7 +56,9 @@ class Performance:
         ap = ArmPlanner(rig, kit)
         ss = planned_strokes(kit, song, tempo, block, loops, planner, reach=ap.reach())
         length = length_seconds(song, tempo, block, loops)
-        bar = song.meter.bar_steps * 60.0 / tempo / 8.0
+        # the longest bar, each block by its meter and tempo (written as before: same bits)
+        bar = max(song.meter_of(i).bar_steps * 60.0 / t / 8.0
+                  for i, t in enumerate(played_tempos(song, tempo)))
         arms = {h: build_arm_track(ap, h, [(i, s) for i, s in enumerate(ss) if s.limb == h],
                                    tempo, bar, length) for h in HANDS}
         hh_foot, hh_part = hihat_foot(kit)
@@ -65,8 +68,9 @@ class Performance:
                 for f in FEET}
         perf = cls(kit, song, tempo, ss, length, rig, arms, feet, np.zeros((1, 2)), ap)
         clearance.repair(ap, arms, perf._body_angles, length)
+        reroute.reroute(ap, arms, ss, length)  # what still goes through the kit or body
         # The trunk turns toward what the arm would reach badly; the arm keys there are
-        # solved again from the turned shoulders (after the repair, which solves upright).
+        # solved again from the turned shoulders (after the repairs, which solve upright).
         perf.torso = plan_torso(ap, ss, length)
         resolve_arms(ap, arms, perf.torso)
         perf.head_yaw_pitch = perf._head_track()

@@ -52,6 +52,7 @@ STEP = math.radians(2.5)  # the trunk's pose at a stroke, on this grid (solves a
 PASSAGE = 2.0  # s: strokes this close that want the same turn hold it between them
 TURN_COST = 0.3  # strain per radian of turn: a turn must earn its keep ...
 EASE_MIN = 0.1  # ... and ease the strain by this much at least
+PIN_GAP = 0.05  # s: no pinning key this close to another key
 AIR_WEIGHT = 0.04  # as core.motion.arms.AIR_DIRECTION_WEIGHT: in the air the tip matters
 
 
@@ -296,13 +297,14 @@ def resolve_arms(planner, arms: dict, track: TorsoTrack) -> int:
     """Re-solve every key of ``arms`` (side -> core.motion.arms.ArmTrack) where the trunk
     is turned or leant, with a planner whose trunk is turned as at that key (on the STEP
     grid): a stroke's impact and air keys as the planner makes them (its search of stick
-    directions, the elbow hanging from the turned shoulder, the collision costs), other
-    keys (rest, via) to the same stick tip and direction as planned upright. Returns the
-    keys re-solved."""
+    directions, the elbow hanging from the turned shoulder, the collision costs; an air
+    key with the arguments the repairs left it), rest and via keys to the same stick tip
+    and direction as planned and repaired upright. Returns the keys re-solved."""
     rig = planner.rig
     if not len(track.joints):
         return 0
     changed = 0
+    _pin_upright_edges(arms, track)
     for side, tr in arms.items():
         yaw, lean = track.at(tr.times)
         qy = np.array([quantize(v) for v in yaw])
@@ -320,6 +322,8 @@ def resolve_arms(planner, arms: dict, track: TorsoTrack) -> int:
                 hid, h, back, cock, spread = tr.air[k]
                 tr.angles[k] = tp.above(side, hid, h, back, cock, spread)
             else:
+                # Rest and via keys: where they were made clear (the repairs run upright),
+                # the stick's tip and direction kept in the kit's frame.
                 full = rig.seated.copy()
                 full[chain] = tr.angles[k]
                 butt, tip = rig.stick(full, side)
@@ -328,4 +332,28 @@ def resolve_arms(planner, arms: dict, track: TorsoTrack) -> int:
                 tr.angles[k] = tp.rig.solve_arm(side, tip, d, weight=AIR_WEIGHT,
                                                 elbow=elbow)[0]
             changed += 1
+    # The turned planners are for building only (a performance kept on disk holds its
+    # planner: core.motion.cached).
+    planner.__dict__.pop("_turned_planners", None)
     return changed
+
+
+def _pin_upright_edges(arms: dict, track: TorsoTrack) -> None:
+    """Where the trunk starts or ends a turn, a key on each arm's track as it was planned
+    (upright): outside the turn the hands' paths stay those the repairs made clear, inside
+    it they follow keys solved for the turned trunk."""
+    from core.motion.arms import EASE_SMOOTH
+
+    moving = (np.abs(track.yaw) > 0.0) | (np.abs(track.lean) > 0.0)
+    edges = [float(track.times[n]) for n in range(len(track.times)) if not moving[n] and (
+        (n > 0 and moving[n - 1]) or (n + 1 < len(track.times) and moving[n + 1]))]
+    for tr in arms.values():
+        for t in edges:
+            k = int(np.searchsorted(tr.times, t, side="right")) - 1
+            if k < 0 or k + 1 >= len(tr.times) or min(t - tr.times[k], tr.times[k + 1] - t) < PIN_GAP:
+                continue
+            ang = tr.sample(np.array([t]))[0]
+            tr.times = np.insert(tr.times, k + 1, t)
+            tr.angles = np.insert(tr.angles, k + 1, ang, axis=0)
+            tr.ease = np.insert(tr.ease, k, EASE_SMOOTH)
+            tr.air = {(i if i <= k else i + 1): v for i, v in tr.air.items()}
