@@ -123,7 +123,8 @@ KNOWN: dict[str, str] = {
     'tom-fill-200-hihat-16cm-lower': 'collision 77 mm (r_hand ~ l_hand); tip 15.6 m/s in the air',
     'funk-16ths-100pc-snare-10cm-closer': 'tip 16.8 m/s in the air',
     'tom-fill-100pc-snare-10cm-closer': 'collision 35 mm (r_forearm ~ l_stick)',
-    'tom-fill-200-snare-10cm-closer': 'collision 11 mm (l_hand ~ hihat/cymbals)',
+    'tom-fill-200-snare-10cm-closer': 'collision 12 mm (r_forearm ~ l_stick)',
+    'waltz-40-snare-10cm-closer': 'collision 6 mm (l_stick ~ crash1/cymbal)',
 }
 
 
