@@ -9,6 +9,7 @@ each block, at that block's tempo. Each stroke carries its place in its block's 
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, replace
 
 from core import limits
@@ -17,6 +18,7 @@ from core.song.model import (
     GRACE_LEADS,
     GRACE_VELOCITY,
     TICKS_PER_STEP,
+    Meter,
     Note,
     Song,
 )
@@ -89,11 +91,11 @@ def strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None 
             if ref is None:  # rows are synced with the kit; a stale note makes no sound
                 continue
             tick = (start + step) * TICKS_PER_STEP + note.offset
-            b0, blen = meter.beat_span(step)
+            accent, b0, blen = _place(meter, step)
             main = Stroke(tmap.seconds(tick), hid, ref.part.role, None, note.velocity,
                           ref.hitpoint.kind, tick, bi, step, note.offset,
                           SET_HANDS.get(note.hand), 0, note.hihat,
-                          meter.accent(step) if note.offset == 0 else 0,
+                          accent if note.offset == 0 else 0,
                           (start + b0) * TICKS_PER_STEP, blen * TICKS_PER_STEP)
             out.append(main)
             out.extend(_grace_strokes(main, note))
@@ -103,6 +105,14 @@ def strokes(kit: Kit, song: Song, tempo: float | None = None, block: int | None 
 
 
 SET_HANDS = {"R": "RH", "L": "LH"}
+
+
+@functools.lru_cache(maxsize=4096)
+def _place(meter: Meter, step: int) -> tuple[int, int, int]:
+    """(accent, first step of its beat, the beat's length) of ``step`` in ``meter``: the
+    same few answers for every bar, so kept."""
+    b0, blen = meter.beat_span(step)
+    return meter.accent(step), b0, blen
 
 
 def _grace_strokes(main: Stroke, note: Note) -> list[Stroke]:
