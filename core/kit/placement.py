@@ -26,6 +26,7 @@ CLEARANCE = 0.015  # m between two shapes (hoops, lugs and the sampling's gaps)
 RING = 24  # points on a drum's or cymbal's rim
 MAX_CANDIDATES = 600  # coarse samples of the search space before refining
 REFINE_ROUNDS = 4
+PARK = 0.8  # m from the throne: an empty floor stand goes at least this far out
 NEAR = 0.08  # m between bounding spheres below which two solids are sampled
 FAR = 0.10  # m beyond reach: a candidate this far out is judged on reach alone
 FLOOR_SPAN = 1.1  # m: a stand on the floor is searched within this of the throne
@@ -82,8 +83,10 @@ def part_solids(kit: Kit, part: Part, m: np.ndarray) -> list[Solid]:
     if spec.family == "stand" and spec.children:
         if not part.children:  # an empty stand: its tube up to where its first child goes
             rule = next(iter(spec.children.values()))
-            return [_cyl(pid, m, (0, rule.mounts[0][1] / 2, 0), (0, 1, 0), 0.016,
-                         rule.mounts[0][1] / 2)] if spec.shape != "legs" else []
+            y = rule.mounts[0][1]
+            if spec.shape == "legs":  # the legs' footprint, as wide as a floor tom
+                return [_cyl(pid, m, (0, y / 2, 0), (0, 1, 0), 0.2, y / 2)]
+            return [_cyl(pid, m, (0, y / 2, 0), (0, 1, 0), 0.016, y / 2)]
         child = part.children[0]
         top = np.asarray(kit.local_matrix(part, child)[:3, 3], float)
         if child.spec.family == "drum":  # the basket (or the legs' brackets) under it
@@ -161,7 +164,7 @@ def _cross(a, b) -> np.ndarray:
 
 _RINGS = {k: np.stack([np.cos(np.linspace(0, 2 * np.pi, k, endpoint=False)),
                        np.sin(np.linspace(0, 2 * np.pi, k, endpoint=False))], axis=1)
-          for k in (6, RING)}
+          for k in (4, RING)}
 
 
 def _samples(s: Solid) -> np.ndarray:
@@ -171,9 +174,11 @@ def _samples(s: Solid) -> np.ndarray:
     u /= math.sqrt(float(u @ u))
     v = _cross(ax, u)
     tube = s.radius < 0.05
-    n = max(2, int(2 * s.half / (0.04 if tube else 0.06)) + 1)
+    # A tube's rings 1.5 cm apart (a cymbal is 1.5 cm thick at least: a tube crossing one
+    # cannot slip between them); 4 points a ring leave < 1.5 mm of a 4.5 cm tube unseen.
+    n = max(2, int(2 * s.half / (0.015 if tube else 0.06)) + 1)
     hs = np.linspace(-s.half, s.half, n)
-    cs = _RINGS[6 if tube else RING]
+    cs = _RINGS[4 if tube else RING]
     ring = cs[:, :1] * u + cs[:, 1:] * v  # (K, 3)
     centres = s.centre + hs[:, None] * ax  # (n, 3)
     pts = (centres[:, None, :] + s.radius * ring[None, :, :]).reshape(-1, 3)
@@ -326,10 +331,10 @@ class _Problem:
         sib_h = [(w[r.part.id][:3, :3] @ np.asarray(r.hitpoint.position) + w[r.part.id][:3, 3])
                  for r in kit.hitpoints() if r.part.role in roles and r.part.id not in
                  self.moving and r.hitpoint.kind in STICK_KINDS]
-        apts = [_samples(a) for a in self.access]
+        self.access_pts = [_samples(a) for a in self.access]
         self.access_owner = [a.part for a in self.access]
-        self.access_pts = np.concatenate(apts) if apts else np.zeros((0, 3))
-        self.access_starts = np.cumsum([0] + [len(x) for x in apts])[:-1]
+        self.access_c = np.array([a.centre for a in self.access]).reshape(-1, 3)
+        self.access_bound = np.array([math.hypot(a.radius, a.half) for a in self.access])
         self.sib_height = float(np.mean([p[1] for p in sib_h])) if sib_h else None
         self.sib_reach = float(np.mean([np.linalg.norm(self.shoulders - p, axis=1).min()
                                         for p in sib_h])) if sib_h else None
@@ -337,7 +342,8 @@ class _Problem:
     def _access(self, pid: str, hp, w) -> list[Solid]:
         """The way a stick comes to a hitpoint: the stick rising ``stick_angle`` toward the
         nearer shoulder for ``stick_grip`` metres, then the hand and forearm from the grip
-        ``ACCESS_SHARE`` of the way to the shoulder (the catalog's ``[seat]``)."""
+        ``ACCESS_SHARE`` of the way to the shoulder, and the tip's lift along the surface's
+        normal (the catalog's ``[seat]``)."""
         seat = self.kit.catalog.seat
         m = w[pid]
         p = m[:3, :3] @ np.asarray(hp.position) + m[:3, 3]
@@ -349,7 +355,11 @@ class _Problem:
         grip = p + d * seat["stick_grip"]
         a = p + d * 0.04 + np.array([0.0, 0.012, 0.0])
         elbow = grip + ACCESS_SHARE * (sh - grip)
-        return [_tube(pid, a, grip, 0.012), _tube(pid, grip, elbow, seat["access_radius"])]
+        # The tip's swing: it lifts off the surface before each stroke.
+        n = m[:3, 1] if self.obj[pid].spec.shape != "kick-shell" else -m[:3, 2]
+        lift = p + n * 0.02, p + n * seat["stick_lift"]
+        return [_tube(pid, a, grip, 0.012), _tube(pid, grip, elbow, seat["access_radius"]),
+                _tube(pid, *lift, 0.012)]
 
     def _matrices(self) -> dict[str, np.ndarray]:
         """World matrices of the moving parts only (the rest of the kit stays put)."""
@@ -415,11 +425,13 @@ class _Problem:
         # The sticks' ways: the new part's to its hitpoints past everything else, and the
         # old ones' past the new part.
         if len(self.access_owner):
-            for s in mine:
-                into = -np.minimum.reduceat(_sd(self.access_pts, s), self.access_starts)
-                i = int(np.argmax(into))
-                if into[i] > short:
-                    short, blocker = float(into[i]), f"way:{self.access_owner[i]}"
+            for s in mine:  # only the ways whose bounding spheres come near
+                near = np.flatnonzero(np.linalg.norm(self.access_c - s.centre, axis=1)
+                                      - self.access_bound - math.hypot(s.radius, s.half) < 0)
+                for i in near:
+                    into = -float(_sd(self.access_pts[i], s).min())
+                    if into > short:
+                        short, blocker = into, f"way:{self.access_owner[i]}"
         mine_acc = []
         lo, hi = self.reach
         far, heights, reaches = 0.0, [], []
@@ -448,6 +460,11 @@ class _Problem:
         if self.sib_height is not None and heights:
             cost += 0.5 * abs(float(np.mean(heights)) - self.sib_height)
             cost += 0.5 * max(0.0, float(np.mean(reaches)) - self.sib_reach)
+        if not self.sticks and self.top_parent is self.kit.root:
+            # An empty stand waits for its drum at the kit's edge, not among the legs.
+            at = w[self.chain[-1].id][:3, 3]
+            x0, _, z0 = self.kit.throne_position
+            cost += max(0.0, PARK - math.hypot(at[0] - x0, at[2] - z0))
         move = sum(abs(v - self.start[d]) * (0.2 if d.field == "rotation" else 1.0)
                    for d, v in zip(self.dofs, x))
         return short, cost + 0.05 * move, blocker
