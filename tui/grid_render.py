@@ -303,8 +303,25 @@ def changed_span(old: Line, new: Line) -> tuple[int, int] | None:
 
 def with_playhead(strip: Strip, x: int) -> Strip:
     """The strip with the playhead's field laid over cell ``x``."""
-    if x >= strip.cell_length:
+    length = strip.cell_length
+    if x >= length:
         return strip
-    left, cell, right = strip.divide([x, x + 1, strip.cell_length])
-    cell = Strip(Segment.apply_style(cell, post_style=PLAYING), 1)
-    return Strip.join([left, cell, right])
+    # One new strip, the segment under x split in three (what divide, a styled middle
+    # and join would give, without their four intermediate strips: this runs for every
+    # line of cells at every step while playing).
+    out: list[Segment] = []
+    pos = 0
+    for seg in strip:
+        n = seg.cell_length
+        if pos <= x < pos + n:
+            before, rest = seg.split_cells(x - pos)
+            cell, after = rest.split_cells(1)
+            if before.text:
+                out.append(before)
+            out.extend(Segment.apply_style([cell], post_style=PLAYING))
+            if after.text:
+                out.append(after)
+        else:
+            out.append(seg)
+        pos += n
+    return Strip(out, length)

@@ -296,3 +296,25 @@ def test_a_line_that_grows_or_shrinks_is_repainted_to_its_longer_end():
     b = (("-···-···│-···", plain),)
     assert grid_render.changed_span(a, b) == (4, 5)
     assert grid_render.changed_span(a, a) is None
+
+
+def test_the_playhead_overlay_is_the_cell_restyled_and_nothing_else():
+    """One strip made a line a step: the cell under the playhead gets its field, the
+    segments around it stay as they were (split where the cell cuts them)."""
+    from rich.segment import Segment
+    from rich.style import Style
+    from textual.strip import Strip
+
+    red, bold = Style(color="#ff0000"), Style(color="#00ff00", bold=True)
+    strip = Strip([Segment("abc", red), Segment("d", bold), Segment("efgh"), Segment("i", red)])
+    for x in range(strip.cell_length):
+        laid = grid_render.with_playhead(strip, x)
+        cells = [(ch, seg.style) for seg in laid for ch in seg.text]
+        want = [(ch, seg.style) for seg in strip for ch in seg.text]
+        assert [c for c, _ in cells] == [c for c, _ in want]
+        for i, ((_, got), (_, was)) in enumerate(zip(cells, want)):
+            if i == x:
+                assert got.bgcolor == GREEN and got.color == (was.color if was else None)
+            else:
+                assert got == was
+    assert grid_render.with_playhead(strip, 99) is strip  # past the end: as it was
