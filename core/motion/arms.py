@@ -49,6 +49,11 @@ FLARE_WEIGHT = 10.0  # cost per metre of elbow out past FLARE_FREE (a chicken wi
 FLARE_FREE = 0.12
 SIDE_WEIGHT = 10.0  # cost per metre of the hand short of OWN_SIDE on its own side
 OWN_SIDE = 0.07  # m: the wrist this far to its own side of the hitpoint (or more)
+# A hand crossed over to a cymbal on the other side (the right hand on the hi-hat) plays
+# over the other hand on the snare, at once on a backbeat: its impact keeps its arm and
+# stick this far (m) clear of the other's impact on the snare, however low the cymbal.
+CROSS_MARGIN = 0.04
+CROSS_WEIGHT = 300.0
 MAX_SPREAD = 3.0  # clearance may push an air key at most this many SPREADs aside
 SPREAD = 0.05  # m: above a drum, each stick tip keeps to its own side of the hitpoint
 REST_HEIGHT = 0.06  # m: the stick tip over the hand's home drum at rest
@@ -167,6 +172,21 @@ class ArmPlanner:
                     tip = p + d * SHOULDER_TO_TIP_CONTACT
                     yield d, tip, el, 0.005 * turn + (0.3 if sign < 0 else 0.0)
 
+    def _under_crossed(self, side: str, hid: str) -> tuple[str, np.ndarray] | None:
+        """When cymbal ``hid`` lies across the body from ``side`` (past the midline toward
+        the other shoulder), the hand crosses over the other one on the snare: (the other
+        side, its chain angles at impact on the snare); else None."""
+        mid = 0.5 * float(self.shoulder("RH")[0] + self.shoulder("LH")[0])
+        own_sign = 1.0 if side == "LH" else -1.0
+        if (float(self.points[hid][0]) - mid) * own_sign > -0.10:
+            return None
+        snares = [h for h, r in self.refs.items() if r.part.role == "snare"
+                  and self.kinds[h] == "tip"]
+        if not snares:
+            return None
+        other = "LH" if side == "RH" else "RH"
+        return other, self.impact(other, snares[0])[1]
+
     def impact(self, side: str, hid: str) -> tuple[Contact, np.ndarray, float]:
         """The impact pose of ``side`` on ``hid``: (contact, chain angles, position error).
         Tries stick directions and keeps the most natural one that reaches: on target,
@@ -232,6 +252,13 @@ class ArmPlanner:
         costs = [f[0] + COLLIDE_WEIGHT * max(0.0, float(x) + COLLIDE_NEAR)
                  + COLLIDE_DEEP * max(0.0, float(x) - COLLIDE_FREE)
                  for f, x in zip(found, deep)]
+        under = self._under_crossed(side, hid) if cymbal else None
+        if under is not None:
+            from core.motion.clearance import crossing_depth  # clearance builds on this module
+            poses = np.stack([f[4] for f in found])
+            poses[:, self.rig.arms[under[0]].chain.joints] = under[1]
+            inside = crossing_depth(self.rig, poses, CROSS_MARGIN)
+            costs = [c + CROSS_WEIGHT * max(0.0, float(x)) for c, x in zip(costs, inside)]
         best = found[int(np.argmin(costs))]
         self._impact[key] = (best[1], best[2], best[3])
         return self._impact[key]
