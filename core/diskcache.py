@@ -1,5 +1,5 @@
 """A small on-disk cache of what is slow to derive and cheap to keep (the drummer's
-performance of a song, the drummer's reach at a kit): docs/decisions/0012.
+performance of a song, the drummer's reach at a kit): docs/decisions/0013.
 
 Where: the user's cache folder (``$XDG_CACHE_HOME/drumtutor``, else ``~/.cache/drumtutor``
 on Linux; ``$DRUMTUTOR_HOME/cache`` when that is set); ``DRUMTUTOR_CACHE=DIR`` puts it

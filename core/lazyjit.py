@@ -2,7 +2,7 @@
 
 Importing numba costs ~0.2 s of CPU and ~90 MiB of memory, and loading its first kernel
 from the on-disk cache another ~0.2 s: more than ``drumtutor timeline`` or a warm
-``check-motion`` need in all (docs/decisions/0012). Modules that hold kernels write
+``check-motion`` need in all (docs/decisions/0013). Modules that hold kernels write
 ``from core.lazyjit import njit`` instead of ``from numba import njit``; the decorated
 function stays a plain Python function wrapped in a ``LazyKernel`` until something calls
 it. The first call of *any* lazy kernel compiles them all (``numba.njit`` with the same

@@ -388,7 +388,7 @@ _kernel_loading = False
 
 def load_kernel_in_background(bank: VoiceBank) -> None:
     """Import numba and load the compiled mixing kernel on a thread of its own (~0.3 s,
-    ~90 MiB: docs/decisions/0012), so an "auto" mixer switches to it when it is ready.
+    ~90 MiB: docs/decisions/0013), so an "auto" mixer switches to it when it is ready.
     Called when the live stream is first started, not before: an app that is not
     playing never holds numba."""
     global _kernel_loading

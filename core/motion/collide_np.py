@@ -4,7 +4,7 @@
 A process that measures a performance it did not have to plan (``check-motion`` with the
 performance cached, the app showing a cached drummer) needs only forward kinematics of
 many frames and the penetration of every pair at every frame. Importing numba and loading
-its first kernel costs more than both together (docs/decisions/0012), so while numba is
+its first kernel costs more than both together (docs/decisions/0013), so while numba is
 not loaded (``core.lazyjit.loaded()``) ``collide`` takes these instead.
 
 Every formula is the numba kernel's, term by term in the same order, so the float64
