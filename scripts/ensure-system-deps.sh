@@ -18,7 +18,7 @@ h2=""
 command -v h2cli >/dev/null 2>&1 || h2="$h2 hydrogen"
 # Debian's other Hydrogen kits (circAfrique, Boss DR-110, ...: 14 more kits, 143 MB):
 # every one must import and render.
-[ -d /usr/share/hydrogen/data/drumkits/circAfrique ] || h2="$h2 hydrogen-drumkits"
+[ -d "/usr/share/hydrogen/data/drumkits/circAfrique v4" ] || h2="$h2 hydrogen-drumkits"
 # Xvfb: a virtual display for the native-window viewer's test (drumtutor view --window).
 command -v Xvfb >/dev/null 2>&1 || h2="$h2 xvfb"
 h2_stamp="${TMPDIR:-/tmp}/.drumtutor-hydrogen-tried"
