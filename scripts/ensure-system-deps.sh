@@ -16,7 +16,7 @@ ls /usr/lib/*/dri/swrast_dri.so /usr/lib/*/dri/kms_swrast_dri.so >/dev/null 2>&1
 h2=""
 [ -f /usr/share/hydrogen/data/drumkits/GMRockKit/drumkit.xml ] || h2="$h2 hydrogen-data"
 command -v h2cli >/dev/null 2>&1 || h2="$h2 hydrogen"
-# Debian's other Hydrogen kits (circAfrique, Boss DR-110, ...: 14 more kits, 143 MB):
+# Debian's other Hydrogen kits (circAfrique v4, VariBreaks, ...: 14 more, 143 MB):
 # every one must import and render.
 [ -d "/usr/share/hydrogen/data/drumkits/circAfrique v4" ] || h2="$h2 hydrogen-drumkits"
 # Xvfb: a virtual display for the native-window viewer's test (drumtutor view --window).

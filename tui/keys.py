@@ -107,7 +107,8 @@ SONG_KEYS = """\
 [b]arrows hjkl[/] move  [b]shift+arrows[/] select  [b]w b[/] beat  [b]n p[/] block
 [b]Space[/] strike  [b]x[/] delete  [b]1-5[/] velocity  [b]R L[/] hand  [b]g[/] flam  [b]o[/] hi-hat
 [b]y ^x ^v[/] copy cut paste  [b]D[/] duplicate  [b]f[/] fill  [b]e[/] edit step
-[b]a c d[/] add / copy / delete block  [b]#[/] length  [b]t M[/] tempo meter  [b]B[/] block's
+[b]a c d[/] add / copy / delete block  [b]K J[/] move it  [b]#[/] length
+[b]t M[/] tempo, meter  [b]B[/] the block's own meter and tempo
 [b]F5[/] play  [b]F6 F9[/] loop  [b]F3 F4[/] click / count-in  [b]%[/] speed  [b]T[/] trainer
 [b]?[/] every key  [b]^s F12[/] save / as  [b]^o ^n[/] open / new  [b]^q[/] quit"""
 
