@@ -87,9 +87,39 @@ class SongLoad:
     warnings: list[DrumtutorError] = field(default_factory=list)
 
 
+# A song outside the program's own folder that plays one of its shipped kits names it
+# ``drumtutor:kits/default.toml``: relative to wherever the program is installed, so the
+# song keeps its kit when the checkout or the virtual environment moves (a path such as
+# ``../../home/u/.venv/lib/python3.11/site-packages/core/_data/kits/default.toml`` breaks
+# with the next Python). An older drumtutor finds no such file and asks for the kit.
+SHIPPED = "drumtutor:"
+
+
 def resolve_kit_path(song_path: Path, kit_ref: str) -> Path:
+    if kit_ref.startswith(SHIPPED):
+        from core import paths
+
+        rest = kit_ref[len(SHIPPED):]
+        parts = Path(rest).parts
+        if not rest or Path(rest).is_absolute() or ".." in parts or parts[0] != "kits":
+            raise SongError(f"{kit_ref!r}: a shipped kit is named "
+                            f"{SHIPPED}kits/NAME.toml", song_path, "kit")
+        return paths.DATA_DIR / rest
     p = Path(kit_ref)
     return p if p.is_absolute() else (Path(song_path).parent / p)
+
+
+def kit_reference(song_path: Path, kit_path: Path) -> str:
+    """How a song at ``song_path`` names its kit: relative to the song, except a shipped
+    kit named from outside the program's folder (``SHIPPED``)."""
+    from core import confine, paths
+
+    if confine.inside(kit_path, paths.KITS_DIR) and not confine.inside(song_path.parent,
+                                                                        paths.DATA_DIR):
+        rel = Path(os.path.relpath(os.path.realpath(kit_path),
+                                   os.path.realpath(paths.DATA_DIR)))
+        return SHIPPED + rel.as_posix()
+    return Path(os.path.relpath(kit_path, song_path.parent)).as_posix()
 
 
 def load_song(path: str | Path, kit: Kit | None = None,
@@ -125,7 +155,10 @@ def load_song_report(path: str | Path, kit: Kit | None = None,
         bad_name = confine.name_problem(kit_ref)
         if bad_name:
             raise SongFileError([SongError(f"the kit path: {bad_name}", path, "kit")])
-        kit_path = resolve_kit_path(path, kit_ref)
+        try:
+            kit_path = resolve_kit_path(path, kit_ref)
+        except SongError as exc:
+            raise SongFileError([exc]) from None
         try:
             found = kit_path.is_file()
         except OSError as exc:
@@ -389,6 +422,6 @@ def save_song(song: Song, path: str | Path, kit: Kit, portable: bool = False,
         if kit.path is None:
             raise SongError("save the kit first: the song must refer to a kit file", path, "kit")
         kit_path = Path(kit.path)
-    song.kit_ref = Path(os.path.relpath(kit_path, path.parent)).as_posix()
+    song.kit_ref = kit_reference(path, kit_path)
     write_text_atomic(path, song_to_toml(song, kit), replace_readonly)
     return warnings

@@ -50,7 +50,7 @@ def test_song_round_trip_and_portable(tmp_path, rock_song):
     assert s2.blocks == song.blocks and s2.tempo == song.tempo and s2.meter == song.meter
     text = out.read_text().splitlines()
     assert text[:5] == ["format_version = 2", 'title = "Rock beat"',
-                        f'kit = "{os.path.relpath(KIT, tmp_path)}"', 'meter = "4/4"',
+                        'kit = "drumtutor:kits/default.toml"', 'meter = "4/4"',
                         "tempo = 100"]
     port = tmp_path / "away" / "rock.toml"
     port.parent.mkdir()
@@ -319,3 +319,39 @@ def test_a_save_never_creates_a_missing_folder(tmp_path, rock_song):
     with pytest.raises(SaveError, match="no-such-folder/deeper does not exist"):
         save_song(song, target, kit)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_song_names_a_shipped_kit_so_it_keeps_it_wherever_either_moves(tmp_path, rock_song):
+    """Saved outside the program's folder, a song on the default kit names it
+    ``drumtutor:kits/default.toml`` (not a path into this checkout or a virtual environment,
+    which breaks when either moves); the song file can then move and still finds its kit."""
+    from core import paths
+    from core.song.files import kit_reference
+
+    song, kit = rock_song
+    (tmp_path / "a").mkdir()
+    save_song(song, tmp_path / "a" / "s.toml", kit)
+    assert 'kit = "drumtutor:kits/default.toml"' in (tmp_path / "a" / "s.toml").read_text()
+    (tmp_path / "elsewhere" / "deeper").mkdir(parents=True)
+    moved = tmp_path / "elsewhere" / "deeper" / "s.toml"
+    shutil.move(tmp_path / "a" / "s.toml", moved)
+    s2, k2 = load_song(moved)
+    assert s2.blocks == song.blocks and Path(k2.path).samefile(paths.DEFAULT_KIT)
+    # The program's own demos keep their relative path (the folder moves as one).
+    assert kit_reference(paths.SONGS_DIR / "x.toml", paths.DEFAULT_KIT) == "../kits/default.toml"
+    # A kit of the user's own stays relative to the song.
+    assert kit_reference(tmp_path / "a" / "s.toml", tmp_path / "k.toml") == "../k.toml"
+
+
+@pytest.mark.parametrize("ref", ["drumtutor:", "drumtutor:../../etc/passwd",
+                                 "drumtutor:/etc/passwd", "drumtutor:songs/rock-beat.toml",
+                                 "drumtutor:kits/../songs/rock-beat.toml"])
+def test_a_shipped_kit_name_that_leaves_the_kits_is_one_line(tmp_path, ref):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(f'format_version = 2\ntitle = "t"\nkit = "{ref}"\nmeter = "4/4"\n'
+                   'tempo = 100\n[[blocks]]\nlength = 32\n')
+    r = subprocess.run([sys.executable, "-m", "core.cli", "check", str(bad)], cwd=ROOT,
+                       capture_output=True, text=True, check=False, timeout=60)
+    said = r.stdout + r.stderr  # check lists its problems on stdout
+    assert r.returncode == 1 and said.count("\n") == 1, said
+    assert str(bad) in said and "a shipped kit is named drumtutor:kits/NAME.toml" in said
