@@ -403,7 +403,7 @@ def load_kernel_in_background(bank: VoiceBank) -> None:
 
             Mixer(bank, engine="numba").warm()  # the bank's own array types: one compile
             _KERNEL_READY.set()
-        except Exception:  # noqa: BLE001 - the numpy engine goes on mixing, just slower
+        except Exception:  # noqa: BLE001, S110 - the numpy engine goes on mixing, just slower
             pass
 
     # Not a daemon: a process that exits while numba is loading waits for it, rather than

@@ -141,7 +141,7 @@ class ArmPlanner:
                     th = math.radians(el)
                     yield math.cos(th) * a - math.sin(th) * n, p, el, 0.01 * abs(az)
             return
-        what, centre, radius = self._edge(hid)
+        what, centre, _radius = self._edge(hid)
         radial = p - centre
         radial -= n * float(radial @ n)
         radial /= max(np.linalg.norm(radial), 1e-9)

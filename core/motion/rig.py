@@ -299,7 +299,7 @@ class DrummerRig:
             out = {}
             for side in SIDES:
                 p = SIDE_PREFIX[side]
-                sh, el, wr = (c[self.skel.index(f"{p}_{n}")] for n in ("shoulder", "elbow", "wrist"))
+                sh, el, _wr = (c[self.skel.index(f"{p}_{n}")] for n in ("shoulder", "elbow", "wrist"))
                 grip = _grip_point(self.skel, p, c)
                 out[side] = ((el - sh) / np.linalg.norm(el - sh),
                              (grip - el) / np.linalg.norm(grip - el))

@@ -11,7 +11,7 @@ from core import lazyjit
 def test_a_kernel_defined_after_loading_is_callable_from_another_kernel():
     lazyjit.materialize()
     mod = types.ModuleType("core._late_kernels_for_test")
-    exec(
+    exec(  # noqa: S102 - a module of kernels defined late, as a user script would
         "from core.lazyjit import njit\n"
         "@njit\n"
         "def inner(x):\n"

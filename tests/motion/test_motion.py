@@ -180,7 +180,7 @@ def test_idle_hand_returns_to_rest_after_a_bar():
 
 
 def test_after_a_crash_the_hand_comes_home_at_once():
-    steps = [(0, "hihat/bow", k, 90) for k in range(0, 8)] + [(0, "crash1/edge", 8, 120)]
+    steps = [(0, "hihat/bow", k, 90) for k in range(8)] + [(0, "crash1/edge", 8, 120)]
     perf = perf_of(steps, tempo=100)
     crash = next(s for s in perf.strokes if s.hitpoint == "crash1/edge")
     side = "right" if crash.limb == "RH" else "left"
