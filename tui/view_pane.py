@@ -167,7 +167,10 @@ class ViewPane(Widget):
             self.strips = [Strip([Segment(line, style)], min(cols, kitty.MAX_CELLS))
                            for line in lines]
         elif self.mode in ("sixel", "kitty"):  # the image lies over blank cells
-            self.strips = [Strip.blank(cols)] * rows
+            # in the pane's own background: where a frame is smaller than the pane (the
+            # budget lowered its resolution) the rest is not the terminal's default (white
+            # in a stock xterm, seen there)
+            self.strips = [Strip.blank(cols, self.rich_style)] * rows
         else:
             self.strips = []
 
@@ -259,7 +262,7 @@ class ViewPane(Widget):
             self.call_after_refresh(self._resend)
         if y < len(self.strips):
             return self.strips[y].crop(0, self.size.width)
-        return Strip.blank(self.size.width)
+        return Strip.blank(self.size.width, self.rich_style)
 
     def _resend(self) -> None:
         self._resend_queued = False

@@ -112,8 +112,11 @@ async def test_kitty_direct_placement_puts_each_frame_over_the_last_then_deletes
                     "q": "2"}
         images = kitty_images(stream)
         assert images[-1][1].std() > 5  # a picture, not a blank
-        # The cells under the image are blank (no placeholder characters).
-        assert "".join(seg.text for seg in view.render_line(3)).strip() == ""
+        # The cells under the image are blank (no placeholder characters), in the pane's
+        # background, not the terminal's default (white in a stock xterm).
+        line = view.render_line(3)
+        assert "".join(seg.text for seg in line).strip() == ""
+        assert all(seg.style is not None and seg.style.bgcolor is not None for seg in line)
         written.clear()
     deletes = {k["i"] for k, _ in kitty_commands("".join(written)) if k.get("a") == "d"}
     assert deletes == {str(view.image_id), str(view.image_id + 256)}  # nothing left at exit
