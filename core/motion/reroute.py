@@ -29,10 +29,15 @@ LIMIT = 0.003  # m: repair a little before check-motion's 5 mm would fail
 FPS = 60.0  # check-motion's rate
 ROUNDS = 3
 SEGMENT_SAMPLES = 10  # poses checked per move when comparing a key's variants
-# Air key variants: (height factor, extra back m, spread factor), tried in this order.
-AIR_VARIANTS = ((0.7, 0.0, 1.0), (0.5, 0.0, 1.0), (1.0, 0.06, 1.0), (0.7, 0.06, 1.0),
-                (1.35, 0.0, 1.0), (1.0, 0.0, 1.6), (0.7, 0.0, 0.5), (1.35, 0.06, 1.0),
-                (0.5, 0.06, 1.0), (0.5, 0.0, 0.5), (1.0, 0.12, 1.0), (0.7, 0.12, 0.5))
+# Air key variants: (height factor, extra back m, spread factor, cock factor), tried in
+# this order. The last ones cock the stick further up and lift it higher: off an edge
+# stroke (the left hand's crash at the start of a song) the stick leaves over the rim,
+# and a rebound that only rises grazes the cymbal before it has lifted clear.
+AIR_VARIANTS = ((0.7, 0.0, 1.0, 1.0), (0.5, 0.0, 1.0, 1.0), (1.0, 0.06, 1.0, 1.0),
+                (0.7, 0.06, 1.0, 1.0), (1.35, 0.0, 1.0, 1.0), (1.0, 0.0, 1.6, 1.0),
+                (0.7, 0.0, 0.5, 1.0), (1.35, 0.06, 1.0, 1.0), (0.5, 0.06, 1.0, 1.0),
+                (0.5, 0.0, 0.5, 1.0), (1.0, 0.12, 1.0, 1.0), (0.7, 0.12, 0.5, 1.0),
+                (1.0, 0.0, 1.0, 1.6), (1.0, 0.0, 0.5, 2.0), (1.35, -0.03, 1.0, 2.0))
 # Crossed arms: (up m, back m) of the via key of the hand over the other, and of the one
 # under it.
 OVER_MOVES = ((0.06, 0.0), (0.12, 0.0), (0.12, 0.06), (0.18, 0.0), (0.2, 0.1))
@@ -251,12 +256,12 @@ def _reroute_air(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
     """Solve air key ``k`` again as the variant whose two moves are the least deep."""
     hid, h, back, cock, sp = track.air[k]
     times = _span(track, k)
-    args = [[hid, h * fh, back + fb, cock, sp * fs] for fh, fb, fs in AIR_VARIANTS]
+    args = [[hid, h * fh, back + fb, cock * fc, sp * fs] for fh, fb, fs, fc in AIR_VARIANTS]
     memo = situation(planner, {side: track}, side, k, times, strokes,
                      ("air", _phase(track.times[k])))
     v = planner.memo.get(memo)
     if v is None:
-        keys = [track.angles[k].copy()] + [planner.above(side, hid, a[1], a[2], cock, a[4])
+        keys = [track.angles[k].copy()] + [planner.above(side, hid, a[1], a[2], a[3], a[4])
                                            for a in args]
         saved = track.angles[k].copy()
         poses = np.repeat(planner.rig.seated[None], len(keys) * len(times), axis=0)
@@ -276,7 +281,7 @@ def _reroute_air(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
     if v == 0:
         return 0
     a = args[v - 1]
-    track.angles[k] = planner.above(side, hid, a[1], a[2], cock, a[4])
+    track.angles[k] = planner.above(side, hid, a[1], a[2], a[3], a[4])
     track.air[k] = a
     return 1
 

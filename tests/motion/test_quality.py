@@ -114,7 +114,6 @@ KNOWN: dict[str, str] = {
     'funk-16ths-100pc-snare-10cm-closer': 'tip 16.8 m/s in the air',
     'tom-fill-100pc-snare-10cm-closer': 'collision 35 mm (r_forearm ~ l_stick)',
     'tom-fill-200-snare-10cm-closer': 'collision 12 mm (r_forearm ~ l_stick)',
-    'waltz-40-snare-10cm-closer': 'collision 6 mm (l_stick ~ crash1/cymbal)',
 }
 
 
