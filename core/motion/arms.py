@@ -61,6 +61,10 @@ MAX_DOWN = 0.22  # s: the longest downstroke
 MAX_REBOUND = 0.12  # s: the longest rebound
 MIN_REBOUND_HEIGHT = 0.05  # m
 TRAVEL_SPEED = 3.0  # m/s: the tip's average speed on a move between drums, at most
+# m/s: the tip's peak speed on the eased move from a rebound to the next upswing, at most
+# (check-motion allows 15): from the hi-hat's edge to its bow the wrist turns over, and a
+# short move there swings the tip however near its two ends are.
+PEAK_TRAVEL_SPEED = 12.0
 
 
 def stroke_height(velocity: int) -> float:
@@ -551,6 +555,17 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
         full[planner.rig.arms[side].chain.joints] = ang
         return planner.rig.stick(full, side)[1]
 
+    chain = planner.rig.arms[side].chain.joints
+    ball = (planner.rig.skel.llimit[chain[0]].copy(), planner.rig.skel.ulimit[chain[0]].copy())
+
+    def peak_speed(a0, a1, t0, t1, samples=12):
+        """The tip's fastest (m/s) on the smooth move from ``a0`` at ``t0`` to ``a1``."""
+        move = ArmTrack(side, chain, np.array([t0, t1]), np.stack([a0, a1]),
+                        np.array([EASE_SMOOTH], np.int8), [], {}, ball)
+        ts = np.linspace(t0, t1, samples + 1)
+        tips = np.array([tip_of(a) for a in move.sample(ts)])
+        return float((np.linalg.norm(np.diff(tips, axis=0), axis=1) / np.diff(ts)).max())
+
     for n, (idx, s) in enumerate(strokes):
         down, h = approach(n)
         cock = math.radians(10.0 + 30.0 * min(s.velocity, 128) / 128.0)
@@ -566,8 +581,10 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
             # drummer's pace, the hand goes straight from the last impact to this upswing.
             t_prev, a_prev = keys[-1][0], keys[-1][1]
             dist = float(np.linalg.norm(tip_of(up) - tip_of(a_prev)))
-            if dist / max(s.time - down - t_prev, 1e-3) > TRAVEL_SPEED and len(keys) >= 2 \
-                    and (len(keys) - 1) in air:
+            span = max(s.time - down - t_prev, 1e-3)
+            if (dist / span > TRAVEL_SPEED
+                    or peak_speed(a_prev, up, t_prev, t_prev + span) > PEAK_TRAVEL_SPEED) \
+                    and len(keys) >= 2 and (len(keys) - 1) in air:
                 del air[len(keys) - 1]
                 keys.pop()
         if n > 0 and strokes[n - 1][1].hitpoint != s.hitpoint:

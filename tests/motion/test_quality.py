@@ -111,7 +111,6 @@ KNOWN: dict[str, str] = {
     'funk-16ths-40-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
     'funk-16ths-200-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
     'tom-fill-200-hihat-16cm-lower': 'collision 13 mm (r_forearm ~ l_stick)',
-    'funk-16ths-100pc-snare-10cm-closer': 'tip 16.8 m/s in the air',
     'tom-fill-100pc-snare-10cm-closer': 'collision 35 mm (r_forearm ~ l_stick)',
     'tom-fill-200-snare-10cm-closer': 'collision 12 mm (r_forearm ~ l_stick)',
 }
