@@ -61,10 +61,12 @@ MAX_DOWN = 0.22  # s: the longest downstroke
 MAX_REBOUND = 0.12  # s: the longest rebound
 MIN_REBOUND_HEIGHT = 0.05  # m
 TRAVEL_SPEED = 3.0  # m/s: the tip's average speed on a move between drums, at most
-# m/s: the tip's peak speed on the eased move from a rebound to the next upswing, at most
-# (check-motion allows 15): from the hi-hat's edge to its bow the wrist turns over, and a
-# short move there swings the tip however near its two ends are.
-PEAK_TRAVEL_SPEED = 12.0
+# m/s: the tip's peak speed on the eased move from a rebound to the next upswing, at most,
+# as estimated on that move alone before the repairs: from the hi-hat's edge to its bow
+# the wrist turns over, and a short move there swings the tip however near its two ends
+# are. The estimate runs high (18 where check-motion measures under 15 at 40 BPM, where the
+# rebound is needed to lift the stick off the cymbal; 44 at 96 BPM, measured 16.8).
+PEAK_TRAVEL_SPEED = 25.0
 
 
 def stroke_height(velocity: int) -> float:
