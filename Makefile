@@ -32,6 +32,8 @@ $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev]'
+	@# numba's kernels compiled once now, not at the app's first start (scripts/precompile.py)
+	@$(PY) scripts/precompile.py || echo "note: numba's kernels will compile at the first start instead"
 	@touch $(STAMP)
 
 clean:
