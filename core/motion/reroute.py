@@ -11,7 +11,13 @@ impact), and where something is deeper than ``LIMIT``:
 * an air key next to it (upswing, rebound) is solved again lower, higher, further back or
   aside, whichever leaves its two moves the least deep;
 * a move between two keys that are not impacts gets a via key at the deepest instant,
-  lifted up and back from where the hand was.
+  lifted up and back from where the hand was;
+* a via key next to an impact (the move off a stroke cannot change) is solved again with
+  the tip a little up, back or down.
+
+Where the two arms still pass through each other on a move, the hand over the other goes
+higher and the one under it lower (via keys), or one of them hurries ahead or waits: a
+via at the crossing that is already its next air key's pose, or still its last one's.
 
 Impacts are never touched (the stick is on its hitpoint at its time), nor the other arm
 (``core.motion.clearance`` keeps the two apart, and runs before this).
@@ -45,6 +51,10 @@ UNDER_MOVES = ((-0.05, 0.06), (-0.08, 0.1), (0.0, 0.12), (-0.12, 0.05), (-0.1, 0
 UNCROSS_ROUNDS = 5
 MAX_TIP_SPEED = 13.0  # m/s: a via key must not make the tip faster (check-motion: 15)
 VIA_LIFTS = ((0.06, 0.0), (0.06, 0.08), (0.12, 0.0), (0.12, 0.1), (0.0, 0.12), (0.2, 0.05))
+# A via key next to a stroke may also have to drop: the hand rising off a rack tom into
+# the hi-hat above it.
+NUDGES = ((0.0, 0.05), (-0.03, 0.05), (0.04, 0.04), (-0.05, 0.0), (0.0, 0.1), (0.06, 0.0),
+          (-0.05, 0.1), (0.1, 0.05))
 
 
 def reroute(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Stroke],
@@ -144,6 +154,9 @@ def _uncross(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Strok
                                                   pose=at, weight=0.04)
                 planner.solves += 1
                 vias.append(ang)
+            # Or the hand hurries ahead of the other, or waits for it to pass: already at
+            # one of its next air keys (up to its next stroke), or still at its last.
+            vias.extend(track.angles[j] for j in _air_around(track, k, impacts[side]))
             # The move as it is, then with each via; all measured in one go.
             poses = [_both(planner, arms, grid)]
             for ang in vias:
@@ -168,6 +181,21 @@ def _uncross(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Strok
                 if score[v] <= 0.0:
                     break
     return changed, times[bad]
+
+
+def _air_around(track: ArmTrack, k: int, impact_times: np.ndarray) -> list[int]:
+    """The keys after key ``k`` up to the hand's next impact and those from ``k`` back to
+    its last one (impacts left out), nearest first."""
+    ahead, back = [], []
+    for j in range(k + 1, len(track.times)):
+        if _is_impact(track, j, impact_times):
+            break
+        ahead.append(j)
+    for j in range(k, -1, -1):
+        if _is_impact(track, j, impact_times):
+            break
+        back.append(j)
+    return ahead + back
 
 
 def _depths(planner: ArmPlanner, side: str, track: ArmTrack, times: np.ndarray,
@@ -204,6 +232,13 @@ def _reroute_hand(planner: ArmPlanner, side: str, track: ArmTrack, strokes: list
                 done_keys.add(kk)
                 changed += _reroute_air(planner, side, track, kk, strokes)
             if _is_impact(track, k, impact_times) or _is_impact(track, k + 1, impact_times):
+                # A move off or onto a stroke: only its other key, a via, can give way.
+                for kk in (k, k + 1):
+                    inner = 0 < kk < len(track.times) - 1
+                    if (inner and kk not in track.air and kk not in done_keys
+                            and not _is_impact(track, kk, impact_times)):
+                        done_keys.add(kk)
+                        changed += _nudge(planner, side, track, kk, strokes)
                 continue
             if air and _segment_depth(planner, side, track, k, strokes) <= LIMIT:
                 continue
@@ -284,6 +319,31 @@ def _reroute_air(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
     track.angles[k] = planner.above(side, hid, a[1], a[2], a[3], a[4])
     track.air[k] = a
     return 1
+
+
+def _nudge(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
+           strokes: list[Stroke]) -> int:
+    """Via key ``k`` (next to a stroke) solved again with the tip moved up, back or down,
+    whichever leaves its two moves the least deep; 1 if it changed."""
+    times = _span(track, k)
+    before = float(_depths(planner, side, track, times, strokes).max())
+    saved = track.angles[k].copy()
+    at = planner._full(side, saved)
+    butt, tip = planner.rig.stick(at, side)
+    d = (tip - butt) / np.linalg.norm(tip - butt)
+    best = (before, saved)
+    for lift, back in NUDGES:
+        ang, _, _ = planner.rig.solve_arm(side, tip + np.array([0.0, lift, -back]), d,
+                                          pose=at, weight=0.04)
+        planner.solves += 1
+        track.angles[k] = ang
+        x = float(_depths(planner, side, track, times, strokes).max())
+        if x < best[0] - 5e-4:
+            best = (x, ang)
+        if x <= LIMIT:
+            break
+    track.angles[k] = best[1]
+    return int(best[1] is not saved)
 
 
 def _via(planner: ArmPlanner, side: str, track: ArmTrack, k: int,

@@ -107,11 +107,9 @@ def case_id(song: str, tempo: str, kit: str) -> str:
 
 # Measured when marked (see the module docstring); the reason is what was wrong then.
 KNOWN: dict[str, str] = {
-    'tom-fill-100pc-ride-far-right-high': 'collision 27 mm (r_upperarm ~ l_hand); tip 17.4 m/s in the air',
+    'tom-fill-100pc-ride-far-right-high': 'tip 17.4 m/s in the air',
     'funk-16ths-40-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
     'funk-16ths-200-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
-    'tom-fill-200-hihat-16cm-lower': 'collision 13 mm (r_forearm ~ l_stick)',
-    'tom-fill-100pc-snare-10cm-closer': 'collision 35 mm (r_forearm ~ l_stick)',
     'tom-fill-200-snare-10cm-closer': 'collision 12 mm (r_forearm ~ l_stick)',
 }
 
