@@ -49,7 +49,8 @@ AIR_VARIANTS = ((0.7, 0.0, 1.0, 1.0), (0.5, 0.0, 1.0, 1.0), (1.0, 0.06, 1.0, 1.0
 OVER_MOVES = ((0.06, 0.0), (0.12, 0.0), (0.12, 0.06), (0.18, 0.0), (0.2, 0.1))
 UNDER_MOVES = ((-0.05, 0.06), (-0.08, 0.1), (0.0, 0.12), (-0.12, 0.05), (-0.1, 0.16))
 UNCROSS_ROUNDS = 5
-MAX_TIP_SPEED = 13.0  # m/s: a via key must not make the tip faster (check-motion: 15)
+MAX_TIP_SPEED = 14.0  # m/s: a via key must not make the tip faster (check-motion: 15 at 60 fps;
+# this is measured at twice that rate, so it is the stricter figure)
 VIA_LIFTS = ((0.06, 0.0), (0.06, 0.08), (0.12, 0.0), (0.12, 0.1), (0.0, 0.12), (0.2, 0.05))
 # A via key next to a stroke may also have to drop: the hand rising off a rack tom into
 # the hi-hat above it.

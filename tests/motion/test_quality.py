@@ -110,7 +110,6 @@ KNOWN: dict[str, str] = {
     'tom-fill-100pc-ride-far-right-high': 'tip 17.4 m/s in the air',
     'funk-16ths-40-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
     'funk-16ths-200-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
-    'tom-fill-200-snare-10cm-closer': 'collision 12 mm (r_forearm ~ l_stick)',
 }
 
 
