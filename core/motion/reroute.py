@@ -13,7 +13,9 @@ impact), and where something is deeper than ``LIMIT``:
 * a move between two keys that are not impacts gets a via key at the deepest instant,
   lifted up and back from where the hand was;
 * a via key next to an impact (the move off a stroke cannot change) is solved again with
-  the tip a little up, back or down.
+  the tip a little up, back or down;
+* a move whose tip swings faster than ``MAX_TIP_SPEED`` gets a via key halfway with the tip
+  midway (``_straighten``).
 
 Where the two arms still pass through each other on a move, the hand over the other goes
 higher and the one under it lower (via keys), or one of them hurries ahead or waits: a
@@ -65,6 +67,7 @@ def reroute(planner: ArmPlanner, arms: dict[str, ArmTrack], strokes: list[Stroke
     for side, track in arms.items():
         own = [s for s in strokes if s.limb == side]
         changed += _reroute_hand(planner, side, track, own, length)
+        changed += _straighten(planner, arms, side, own)
     if len(arms) == 2:
         times = np.arange(0.0, length + 0.5 / FPS, 1.0 / FPS)
         for _ in range(UNCROSS_ROUNDS):
@@ -320,6 +323,74 @@ def _reroute_air(planner: ArmPlanner, side: str, track: ArmTrack, k: int,
     track.angles[k] = planner.above(side, hid, a[1], a[2], a[3], a[4])
     track.air[k] = a
     return 1
+
+
+def _straighten(planner: ArmPlanner, arms: dict[str, ArmTrack], side: str,
+                strokes: list[Stroke]) -> int:
+    """Moves whose tip swings faster than MAX_TIP_SPEED get a via key halfway, the tip
+    midway between where it starts and ends: blending joint angles across a long move (the
+    floor tom to a crash up high and across) whips the tip round an arc; through the
+    midpoint it travels the straight way. Kept only where it makes the move clearly slower
+    and goes no deeper into the kit or the other arm. Returns the keys added."""
+    track = arms[side]
+    if len(track.times) < 2:
+        return 0
+    step = 0.5 / FPS
+    grid = np.arange(track.times[0], track.times[-1], step)
+    if len(grid) < 2:
+        return 0
+    v = np.linalg.norm(np.diff(_tips(planner, side, _poses(planner, track, grid)), axis=0),
+                       axis=1) / step
+    fast = grid[:-1][v > MAX_TIP_SPEED]
+    moves = sorted({int(k) for k in np.searchsorted(track.times, fast, side="right") - 1})
+    added = 0
+    for k in moves:
+        k += added
+        t0, t1 = track.times[k], track.times[k + 1]
+        if t1 - t0 < 0.06:
+            continue
+        times = _grid(t0, t1)
+        before = _move_figures(planner, arms, side, times, strokes)
+        a0, a1 = planner._full(side, track.angles[k]), planner._full(side, track.angles[k + 1])
+        (b0, p0), (b1, p1) = planner.rig.stick(a0, side), planner.rig.stick(a1, side)
+        d = (p0 - b0) / np.linalg.norm(p0 - b0) + (p1 - b1) / np.linalg.norm(p1 - b1)
+        tm = 0.5 * (t0 + t1)
+        at = planner._full(side, track.sample(np.array([tm]))[0])
+        best = None
+        for lift in (0.0, 0.05, 0.1):
+            target = 0.5 * (p0 + p1) + np.array([0.0, lift, 0.0])
+            ang, _, _ = planner.rig.solve_arm(side, target, d / np.linalg.norm(d), pose=at,
+                                              weight=0.04)
+            planner.solves += 1
+            _insert(track, k, tm, ang)
+            after = _move_figures(planner, arms, side, _grid(t0, t1), strokes)
+            _remove(track, k + 1)
+            if (after[1] <= max(LIMIT, before[1]) and after[2] <= max(0.0, before[2])
+                    and after[0] < before[0] - 1.0 and (best is None or after[0] < best[0])):
+                best = (after[0], ang)
+        if best is not None:
+            _insert(track, k, tm, best[1])
+            added += 1
+    return added
+
+
+def _move_figures(planner: ArmPlanner, arms: dict[str, ArmTrack], side: str,
+                  times: np.ndarray, strokes: list[Stroke]) -> tuple[float, float, float]:
+    """(peak tip speed, deepest into the kit or body, deepest into the other arm) of
+    ``side`` over ``times``."""
+    poses = _poses(planner, arms[side], times)
+    tips = _tips(planner, side, poses)
+    speed = float((np.linalg.norm(np.diff(tips, axis=0), axis=1) / np.diff(times)).max())
+    deep = float(planner.depth_along(side, poses, times, strokes).max())
+    cross = (float(crossing_depth(planner.rig, _both(planner, arms, times), MARGIN).max())
+             if len(arms) == 2 else -1.0)
+    return speed, deep, cross
+
+
+def _poses(planner: ArmPlanner, track: ArmTrack, times: np.ndarray) -> np.ndarray:
+    poses = np.repeat(planner.rig.seated[None], len(times), axis=0)
+    poses[:, track.joints] = track.sample(times)
+    return poses
 
 
 def _nudge(planner: ArmPlanner, side: str, track: ArmTrack, k: int,

@@ -107,7 +107,6 @@ def case_id(song: str, tempo: str, kit: str) -> str:
 
 # Measured when marked (see the module docstring); the reason is what was wrong then.
 KNOWN: dict[str, str] = {
-    'tom-fill-100pc-ride-far-right-high': 'tip 17.4 m/s in the air',
     'funk-16ths-40-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
     'funk-16ths-200-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
 }
