@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from core.render.encode import kitty, sixel
+from core.render.encode import kitty, sixel, sixel_np
 from tests.encode.decoders import kitty_commands, kitty_images, sixel_image, tmux_unwrap
 
 
@@ -42,6 +42,25 @@ def test_sixel_runs_are_compressed(flat):
     out = sixel.encode(np.broadcast_to(np.array([9, 99, 199], np.uint8), (12, 300, 3)).copy())
     assert "!300~" in out  # one run of 300 full sixels per band
     assert len(out) < 80
+
+
+def test_sixel_without_numba_writes_the_same_bytes(flat, rendered):
+    """An app that has not loaded numba encodes with numpy (sixel_np): byte for byte what
+    the compiled encoder writes, for a rendered frame, few colours with a partial last
+    band, noise (every colour in every band, many passes) and a single pixel."""
+    rng = np.random.default_rng(7)
+    frames = [rendered, flat, rng.integers(0, 256, (20, 33, 3), dtype=np.uint8),
+              np.full((1, 1, 3), 77, np.uint8), rendered[:, ::-1].copy()]
+    for frame in frames:
+        idx, _ = sixel.palette(frame)
+        idx = np.ascontiguousarray(idx)
+        assert sixel_np.encode_bands(idx) == sixel._bands_compiled(idx)
+    # Colours side by side share a pass; one that starts under another takes the next.
+    idx = np.zeros((6, 10), np.uint8)
+    idx[:, 4:] = 1
+    idx[3:, 2:7] = 2
+    assert sixel_np.encode_bands(idx) == sixel._bands_compiled(idx)
+    assert sixel_np.encode_bands(np.zeros((7, 0), np.uint8)) == "--"
 
 
 # ---- kitty ---------------------------------------------------------------------------

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from core import lazyjit
 from core.lazyjit import njit
+from core.render.encode import sixel_np
 
 DCS = "\x1bPq"
 ST = "\x1b\\"
@@ -49,6 +51,12 @@ def encode(image: np.ndarray) -> str:
 
 
 def _bands(idx: np.ndarray) -> str:
+    if not lazyjit.loaded():  # the same bytes without numba (sixel_np)
+        return sixel_np.encode_bands(idx)
+    return _bands_compiled(idx)
+
+
+def _bands_compiled(idx: np.ndarray) -> str:
     h, w = idx.shape
     bands = (h + 5) // 6
     buf = np.empty(bands * (2 + 256 * (w + 6)) if w * h else 1, dtype=np.uint8)
