@@ -5,6 +5,7 @@ onto the pedal's hitpoint at the stroke's exact time, and comes back up with the
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -20,13 +21,15 @@ def foot_lift(velocity: int) -> float:
 
 def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke]],
                      tempo: float, length: float,
-                     hihat_strokes: list[Stroke] | None = None) -> ArmTrack:
+                     hihat_strokes: list[Stroke] | None = None,
+                     block_tempos: Sequence[float] | None = None) -> ArmTrack:
     """An ankle track (same easing machinery as the arms); X is plantarflexion (+).
 
     ``hihat_strokes``: for the foot on a hi-hat pedal, every stroke on that hi-hat. This
     foot keeps its pedal down (hi-hat closed) except to play it and to open the hi-hat
     for an open (edge) stroke, which stays open until the next closed stroke or a pedal
-    stroke chokes it — as the sound does.
+    stroke chokes it — as the sound does. ``block_tempos``: each block's tempo as played
+    (the lift and rebound of a stroke in a block with a tempo of its own follow it).
     """
     j = rig.skel.index(f"{SIDE_PREFIX[foot]}_ankle")
     # The ankle alone, or (a fitted figure's foot, core.motion.figure.press_legs) the
@@ -39,7 +42,6 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
     else:
         pressed = leg.copy()
     lo = rig.skel.llimit[j, 0]
-    step32 = 60.0 / tempo / 8.0
     home = pressed if hihat_strokes is not None else a0
     keys: list[tuple[float, np.ndarray, int]] = [(min(0.0, strokes[0][1].time - 1.0)
                                                    if strokes else -1.0, home, EASE_SMOOTH)]
@@ -68,6 +70,8 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
     prev = -math.inf
     for n, (t, what, idx, s) in enumerate(events):
         nxt = events[n + 1][0] if n + 1 < len(events) else math.inf
+        bt = block_tempos[s.block] if block_tempos and s.block < len(block_tempos) else tempo
+        step32 = 60.0 / bt / 8.0
         if what == "pedal":
             # The foot starts its motion ahead of the pedal: the lift begins a 1/16 early.
             up = min(2.0 * step32, 0.45 * (t - prev), 0.15)

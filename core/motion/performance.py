@@ -57,14 +57,17 @@ class Performance:
         ss = planned_strokes(kit, song, tempo, block, loops, planner, reach=ap.reach())
         length = length_seconds(song, tempo, block, loops)
         # the longest bar, each block by its meter and tempo (written as before: same bits)
-        bar = max(song.meter_of(i).bar_steps * 60.0 / t / 8.0
-                  for i, t in enumerate(played_tempos(song, tempo)))
+        tempos = played_tempos(song, tempo)
+        bar = max(song.meter_of(i).bar_steps * 60.0 / t / 8.0 for i, t in enumerate(tempos))
+        # Each block's strokes are timed by its own tempo (a slow block's downstrokes and
+        # rebounds are its sixteenths and thirty-seconds, not the song's).
         arms = {h: build_arm_track(ap, h, [(i, s) for i, s in enumerate(ss) if s.limb == h],
-                                   tempo, bar, length) for h in HANDS}
+                                   tempo, bar, length, tempos) for h in HANDS}
         hh_foot, hh_part = hihat_foot(kit)
         hh_strokes = [s for s in ss if hh_part and s.hitpoint.split("/", 1)[0] == hh_part]
         feet = {f: build_foot_track(rig, f, [(i, s) for i, s in enumerate(ss) if s.limb == f],
-                                    tempo, length, hh_strokes if f == hh_foot else None)
+                                    tempo, length, hh_strokes if f == hh_foot else None,
+                                    tempos)
                 for f in FEET}
         perf = cls(kit, song, tempo, ss, length, rig, arms, feet, np.zeros((1, 2)), ap)
         clearance.repair(ap, arms, perf._body_angles, length, ss)

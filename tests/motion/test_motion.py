@@ -21,7 +21,7 @@ from core.motion.check import check_performance
 from core.motion.performance import Performance
 from core.motion.rig import DrummerRig
 from core.song.files import load_song
-from core.song.model import Block, Song
+from core.song.model import Block, Note, Song
 
 ROOT = Path(__file__).resolve().parents[2]
 SONGS = sorted((ROOT / "songs").glob("*.toml"))
@@ -304,3 +304,37 @@ def test_mirrored_hihat_stays_closed_under_closed_notes():
     for t in closed:
         _, opening = perf.hihat_opening(t)
         assert opening < 0.05, t
+
+
+def _downstrokes(perf, hand):
+    """(impact time, seconds from the upswing key to the impact) of ``hand``'s strokes."""
+    tr = perf.arms[hand]
+    out = []
+    for t, _, _ in tr.impacts:
+        k = int(np.flatnonzero(np.isclose(tr.times, t))[0])
+        out.append((t, t - float(tr.times[k - 1])))
+    return out
+
+
+def test_a_block_with_its_own_tempo_times_its_strokes_by_it():
+    """Quarter notes on the snare at 120 BPM, then a block at 60 BPM: the slow block's
+    downstrokes are its own sixteenths (capped at the longest downstroke), as the same
+    quarters are in a song at 60 BPM; the first block's stay those of 120 BPM."""
+    from core.motion.arms import MAX_DOWN
+
+    kit, rig = kit_and_rig(False)
+    quarters = {("snare/head", s): Note(100) for s in (0, 8, 16, 24)}
+    song = Song(tempo=120.0, blocks=[Block(notes=dict(quarters)),
+                                     Block(notes=dict(quarters), tempo=60.0)])
+    perf = Performance.build(kit, song, rig=rig)
+    hand = max(perf.arms, key=lambda h: len(perf.arms[h].impacts))
+    downs = _downstrokes(perf, hand)
+    fast = [d for t, d in downs if t < 2.0]
+    slow = [d for t, d in downs if t >= 2.0]
+    assert fast and slow
+    assert fast == pytest.approx([2 * 60 / 120 / 8] * len(fast))  # a 1/16 at 120 BPM
+    assert slow == pytest.approx([min(2 * 60 / 60 / 8, MAX_DOWN)] * len(slow))
+    # The same as the whole song at 60 BPM.
+    alone = Performance.build(kit, Song(tempo=60.0, blocks=[Block(notes=dict(quarters))]),
+                              rig=rig)
+    assert [d for _, d in _downstrokes(alone, hand)][1:] == pytest.approx(slow[1:])
