@@ -3,6 +3,7 @@ pose and the drums' motion at any time. Built once per (kit, song, tempo, planne
 ``angles_at(t)`` / ``scene_pose(t)`` are cheap, pure lookups."""
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,7 @@ from core.motion.pedals import pedal_transforms
 from core.motion.plan import planned_strokes
 from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
-from core.motion.torso import TorsoTrack, plan_torso, resolve_arms
+from core.motion.torso import TorsoTrack, plan_torso, quantize, resolve_arms, runs, without
 from core.song.model import Song
 from core.tempomap import played_tempos
 from core.timeline import Stroke, length_seconds
@@ -27,6 +28,12 @@ PEDAL_LAG = 0.015  # s: the pedal board follows the foot this late
 HIHAT_GAP = 0.015  # m: the top cymbal's lift off the bottom one, fully open
 NECK_SHARE = 0.6  # of the head's turn taken by the neck, the rest by the skull base
 HANDS = ("RH", "LH")
+# A turned passage is kept where it plays as cleanly as check-motion asks with a margin
+# (reroute's figures: 3 mm, 14 m/s), or no worse than upright.
+TURN_KEEP_DEPTH = 0.003  # m
+TURN_KEEP_SPEED = 14.0  # m/s
+TURN_CHECK_FPS = 60.0  # check-motion's frames
+TURN_LEVELS = (1.0, 0.5)  # a passage that plays worse turned is tried at half, then upright
 FEET = ("RF", "LF")
 
 
@@ -75,7 +82,7 @@ class Performance:
         # The trunk turns toward what the arm would reach badly; the arm keys there are
         # solved again from the turned shoulders (after the repairs, which solve upright).
         perf.torso = plan_torso(ap, ss, length)
-        resolve_arms(ap, arms, perf.torso)
+        perf.arms = _verified_turns(perf, ap)
         perf.head_yaw_pitch = perf._head_track()
         return perf
 
@@ -174,3 +181,93 @@ class Performance:
         return ScenePose(time=t, root=self.rig.root.matrix(), joint_rotations=rots,
                          stick_tips=self.stick_tips(a), part_transforms=self.part_transforms(t))
 
+
+
+def _verified_turns(perf: Performance, planner: ArmPlanner) -> dict[str, ArmTrack]:
+    """The arms re-solved for ``perf.torso`` (core.motion.torso.resolve_arms), with every
+    turned passage that plays worse than upright turned half as far, or not at all: the
+    repairs (clearance, reroute) plan upright, so a turn can bring a shoulder over a drum
+    or swing the arm faster than the upright plan did. Each passage's frames
+    (check-motion's, at 60 fps) go through the collision model turned and upright; a
+    passage is kept where it is clean (TURN_KEEP_DEPTH, TURN_KEEP_SPEED) or no worse.
+    Passages do not interact: the arms are as planned upright where a turn starts and
+    ends."""
+    full = perf.torso
+    passages = runs(full)
+    if not passages:
+        return perf.arms
+    upright = copy.deepcopy(perf.arms)
+    grid = np.arange(0.0, perf.length + 0.5 / TURN_CHECK_FPS, 1.0 / TURN_CHECK_FPS)
+    times = grid[np.logical_or.reduce([(grid >= t0) & (grid <= t1) for t0, t1 in passages])]
+    base = None  # the upright figures, measured when a passage is not clean turned
+    scale = [1.0] * len(passages)
+    for _ in TURN_LEVELS:
+        torso = _scaled(full, passages, scale)
+        turned = copy.deepcopy(upright)
+        resolve_arms(planner, turned, torso, keep_planners=True)
+        figures = _passage_figures(perf, turned, torso, times, passages)
+        if base is None and any(d > TURN_KEEP_DEPTH or v > TURN_KEEP_SPEED
+                                for d, v in figures):
+            base = _passage_figures(perf, upright, without(full, passages), times, passages)
+        worse = [n for n, ((d1, v1), (d0, v0)) in enumerate(zip(figures, base or figures))
+                 if scale[n] > 0.0 and (d1 > max(d0, TURN_KEEP_DEPTH) + 1e-6
+                                        or v1 > max(v0, TURN_KEEP_SPEED) + 1e-6)]
+        if not worse:
+            break
+        for n in worse:  # the next level down: half, then upright
+            scale[n] = next((f for f in TURN_LEVELS if f < scale[n]), 0.0)
+    else:
+        torso = _scaled(full, passages, scale)
+        turned = copy.deepcopy(upright)
+        resolve_arms(planner, turned, torso, keep_planners=True)
+    perf.torso = torso
+    planner.__dict__.pop("_turned_planners", None)  # for building only (see resolve_arms)
+    return turned
+
+
+def _scaled(track: TorsoTrack, passages: list[tuple[float, float]], scale: list[float]
+            ) -> TorsoTrack:
+    """``track`` with each passage's turn and lean scaled (on the torso's grid)."""
+    yaw, lean = track.yaw.copy(), track.lean.copy()
+    for (t0, t1), f in zip(passages, scale):
+        inside = (track.times > t0) & (track.times < t1)
+        yaw[inside] = [quantize(v * f) for v in yaw[inside]]
+        lean[inside] = [quantize(v * f) for v in lean[inside]]
+    return TorsoTrack(track.times, yaw, lean, track.joints, track.yaw_share, track.lean_share)
+
+
+def _passage_figures(perf: Performance, arms: dict[str, ArmTrack], torso: TorsoTrack,
+                     times: np.ndarray, passages: list[tuple[float, float]]
+                     ) -> list[tuple[float, float]]:
+    """Per passage, (the deepest penetration of any pair in m, the fastest stick tip in
+    the air in m/s) with ``arms`` and ``torso`` at ``times`` (check-motion's frames)."""
+    model, _ = perf.planner.collision()
+    saved = perf.arms, perf.torso, perf.head_yaw_pitch
+    perf.arms, perf.torso = arms, torso
+    perf.head_yaw_pitch = perf._head_track()
+    try:
+        poses = perf.angles_many(times)
+    finally:
+        perf.arms, perf.torso, perf.head_yaw_pitch = saved
+    part, trim = model.contacts(perf.strokes, times)
+    ends = model.endpoints(poses)
+    depth = model.penetrations(poses, part, trim, ends).max(axis=1)
+    speed = np.zeros(len(times))
+    dt = np.diff(times)
+    for side in HANDS:
+        stick = next((c for c, b in enumerate(model.body)
+                      if b.kind == "stick" and b.side == side), None)
+        if stick is None or len(times) < 2:
+            continue
+        v = np.linalg.norm(np.diff(ends[1][:, stick], axis=0), axis=1) / dt
+        impacts = np.array(sorted(s.time for s in perf.strokes if s.limb == side))
+        # An interval that holds an impact is the bounce, not flight (as check-motion).
+        held = np.searchsorted(impacts, times[:-1] + 1e-9) < np.searchsorted(
+            impacts, times[1:] - 1e-9)
+        v[held | (dt > 1.5 / TURN_CHECK_FPS)] = 0.0
+        speed[1:] = np.maximum(speed[1:], v)
+    out = []
+    for t0, t1 in passages:
+        sel = (times >= t0) & (times <= t1)
+        out.append((float(depth[sel].max(initial=0.0)), float(speed[sel].max(initial=0.0))))
+    return out

@@ -53,6 +53,18 @@ PASSAGE = 2.0  # s: strokes this close that want the same turn hold it between t
 TURN_COST = 0.3  # strain per radian of turn: a turn must earn its keep ...
 EASE_MIN = 0.1  # ... and ease the strain by this much at least
 PIN_GAP = 0.05  # s: no pinning key this close to another key
+# A drummer also turns a little toward a drum well off to the side that the arm reaches
+# without strain (the floor tom, the ride, a crash): a share of the azimuth beyond
+# NATURAL_FREE, at most NATURAL_MAX, where it strains the arm no more and reaches it as
+# well. Such turns are then kept only where the whole turned passage plays clean
+# (core.motion.performance: ``verified`` runs).
+NATURAL_FREE = math.radians(25.0)
+NATURAL_SHARE = 0.5
+NATURAL_MAX = math.radians(12.5)
+NATURAL_SLACK = 0.05  # strain the natural turn may add at most
+CLEAR_DEPTH = 1e-3  # m: an upright impact pose this deep into the kit tries CLEAR_TURNS
+CLEAR_TURNS = (math.radians(5.0), math.radians(10.0))
+DEPTH_COST = 100.0  # strain per metre of the impact pose in the kit
 AIR_WEIGHT = 0.04  # as core.motion.arms.AIR_DIRECTION_WEIGHT: in the air the tip matters
 
 
@@ -192,7 +204,27 @@ def plan_torso(planner, strokes, length: float) -> TorsoTrack:
     kt = np.array(sorted(keys))
     yaw = _slope_limited(kt, np.array([keys[t][0] for t in kt]))
     lean = _slope_limited(kt, np.array([keys[t][1] for t in kt]))
+    kt, yaw, lean = _upright_between(kt, yaw, lean)
     return TorsoTrack(kt, yaw, lean, joints, ys, ls)
+
+
+def _upright_between(times: np.ndarray, yaw: np.ndarray, lean: np.ndarray):
+    """An upright key where the turn goes from one side to the other between two keys (the
+    floor tom, then a crash on the left): the passages either side are then separate
+    (``runs``), each kept or dropped on its own, and the arms are as planned upright as
+    the trunk passes through."""
+    t_out, y_out, l_out = [float(times[0])], [float(yaw[0])], [float(lean[0])]
+    for n in range(1, len(times)):
+        y0, y1 = float(yaw[n - 1]), float(yaw[n])
+        if y0 * y1 < 0.0 and lean[n - 1] == 0.0 and lean[n] == 0.0:
+            t0, t1 = float(times[n - 1]), float(times[n])
+            t_out.append(t0 + (t1 - t0) * abs(y0) / (abs(y0) + abs(y1)))
+            y_out.append(0.0)
+            l_out.append(0.0)
+        t_out.append(float(times[n]))
+        y_out.append(y1)
+        l_out.append(float(lean[n]))
+    return np.array(t_out), np.array(y_out), np.array(l_out)
 
 
 def _slope_limited(times: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -211,6 +243,14 @@ def _slope_limited(times: np.ndarray, v: np.ndarray) -> np.ndarray:
                     v[n] = _toward(v[n - 1], v[n - 1] + math.copysign(allowed, d))
                 else:
                     v[n - 1] = _toward(v[n], v[n] - math.copysign(allowed, d))
+    # Where keys pull both ways (the floor tom turned right just before a crash turned
+    # left), the above cannot settle: a last pass from the end brings each key within
+    # reach of the next, so the trunk never turns faster than TURN_SPEED.
+    for n in range(len(v) - 1, 0, -1):
+        allowed = TURN_SPEED * float(times[n] - times[n - 1])
+        d = float(v[n] - v[n - 1])
+        if abs(d) > allowed + 1e-12:
+            v[n - 1] = _toward(v[n], v[n] - math.copysign(allowed, d))
     return v
 
 
@@ -228,12 +268,12 @@ def _goal(planner, still: TorsoTrack, side: str, hid: str) -> tuple[float, float
     does not."""
     rig = planner.rig
     need = strain(planner, side, hid)
-    if need < NEED_MIN:
-        return (0.0, 0.0)
     pos, _ = rig.forward(rig.seated)
     p = planner.points[hid]
     d = p - pos[still.joints[0]]
     az = math.atan2(float(d[0]), float(d[2]))
+    if need < NEED_MIN:
+        return _natural_goal(planner, still, side, hid, az, need)
     sh = planner.shoulder(side)
     low = min(max((float(sh[1]) - float(p[1])) / LOW, 0.0), 1.0)
     full = (need * max(-YAW_MAX, min(YAW_MAX, YAW_SHARE * az)), need * LEAN_MAX * low)
@@ -251,6 +291,75 @@ def _goal(planner, still: TorsoTrack, side: str, hid: str) -> tuple[float, float
         if cost < best_cost - EASE_MIN:
             best, best_cost = q, cost
     return best
+
+
+def _natural_goal(planner, still: TorsoTrack, side: str, hid: str, az: float,
+                  need: float) -> tuple[float, float]:
+    """The small turn toward a drum that the arm reaches without clear strain: its share
+    of the azimuth beyond NATURAL_FREE (a drum off to the side) or, where that leaves the
+    arm straighter (a crash at the end of the reach), the most the natural turn allows;
+    and where the upright impact pose itself goes into the kit (a hi-hat lowered beside
+    the snare), the smallest turn toward it that halves that (CLEAR_TURNS). (0, 0) where
+    none strains the arm no more, reaches as well and goes no deeper."""
+    from core.motion.arms import CYMBALS
+
+    want = min(NATURAL_MAX, NATURAL_SHARE * max(abs(az) - NATURAL_FREE, 0.0))
+    share, most = quantize(math.copysign(want, az)), quantize(math.copysign(NATURAL_MAX, az))
+    depth0 = _impact_depth(planner, side, hid)
+    # (yaw, the strain it may leave, the depth it may leave)
+    tries = []
+    if share:
+        tries.append((share, need + NATURAL_SLACK, depth0 + 1e-3))
+    if want and most != share:
+        tries.append((most, need - EASE_MIN, depth0 + 1e-3))
+    rimshot = planner.kinds[hid] == "shoulder" and planner.refs[hid].part.role not in CYMBALS
+    if depth0 > CLEAR_DEPTH and not rimshot:  # (a rimshot's stick lies on its own rim)
+        tries += [(math.copysign(y, az or 1.0), need + NATURAL_SLACK, 0.5 * depth0)
+                  for y in CLEAR_TURNS]
+    best, best_cost = (0.0, 0.0), math.inf
+    for yaw, strain_ok, depth_ok in tries:
+        tp = turned_planner(planner, still, yaw, 0.0)
+        if tp.impact(side, hid)[2] > max(REACH_MISS, planner.impact(side, hid)[2]):
+            continue
+        depth = _impact_depth(tp, side, hid)
+        if depth > depth_ok:
+            continue
+        s = strain(tp, side, hid)
+        if s > strain_ok:
+            continue
+        cost = s + TURN_COST * abs(yaw) + DEPTH_COST * max(depth, 0.0)
+        if cost < best_cost:
+            best, best_cost = (yaw, 0.0), cost
+    return best
+
+
+def runs(track: TorsoTrack) -> list[tuple[float, float]]:
+    """The passages where the trunk is turned or leant: (start, end) from the upright key
+    before to the upright key after (the arms are as planned upright at both ends)."""
+    moving = (np.abs(track.yaw) > 0.0) | (np.abs(track.lean) > 0.0)
+    out, n = [], 0
+    while n < len(moving):
+        if not moving[n]:
+            n += 1
+            continue
+        m = n
+        while m + 1 < len(moving) and moving[m + 1]:
+            m += 1
+        t0 = float(track.times[n - 1]) if n > 0 else float(track.times[n])
+        t1 = float(track.times[m + 1]) if m + 1 < len(moving) else float(track.times[m])
+        out.append((t0, t1))
+        n = m + 1
+    return out
+
+
+def without(track: TorsoTrack, dropped: list[tuple[float, float]]) -> TorsoTrack:
+    """``track`` upright through the passages ``dropped`` (of ``runs``)."""
+    yaw, lean = track.yaw.copy(), track.lean.copy()
+    for t0, t1 in dropped:
+        inside = (track.times > t0) & (track.times < t1)
+        yaw[inside] = 0.0
+        lean[inside] = 0.0
+    return replace(track, yaw=yaw, lean=lean)
 
 
 def _impact_depth(planner, side: str, hid: str) -> float:
@@ -293,7 +402,7 @@ def turned_planner(planner, track: TorsoTrack, yaw: float, lean: float):
     return out
 
 
-def resolve_arms(planner, arms: dict, track: TorsoTrack) -> int:
+def resolve_arms(planner, arms: dict, track: TorsoTrack, keep_planners: bool = False) -> int:
     """Re-solve every key of ``arms`` (side -> core.motion.arms.ArmTrack) where the trunk
     is turned or leant, with a planner whose trunk is turned as at that key (on the STEP
     grid): a stroke's impact and air keys as the planner makes them (its search of stick
@@ -329,12 +438,18 @@ def resolve_arms(planner, arms: dict, track: TorsoTrack) -> int:
                 butt, tip = rig.stick(full, side)
                 d = (tip - butt) / np.linalg.norm(tip - butt)
                 elbow = tp.rig.elbow_goal(side, tip, d)
-                tr.angles[k] = tp.rig.solve_arm(side, tip, d, weight=AIR_WEIGHT,
+                # From the key's own arm (turned trunk): the solve stays on its branch
+                # (from rest, a via next to an edge stroke flipped the wrist over).
+                seed = tp.rig.seated.copy()
+                seed[chain] = tr.angles[k]
+                tr.angles[k] = tp.rig.solve_arm(side, tip, d, pose=seed, weight=AIR_WEIGHT,
                                                 elbow=elbow)[0]
             changed += 1
     # The turned planners are for building only (a performance kept on disk holds its
-    # planner: core.motion.cached).
-    planner.__dict__.pop("_turned_planners", None)
+    # planner: core.motion.cached); ``keep_planners``: the caller solves again and drops
+    # them itself.
+    if not keep_planners:
+        planner.__dict__.pop("_turned_planners", None)
     return changed
 
 

@@ -106,10 +106,7 @@ def case_id(song: str, tempo: str, kit: str) -> str:
 
 
 # Measured when marked (see the module docstring); the reason is what was wrong then.
-KNOWN: dict[str, str] = {
-    'funk-16ths-40-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
-    'funk-16ths-200-hihat-16cm-lower': 'collision 10 mm (r_stick ~ snare/shell)',
-}
+KNOWN: dict[str, str] = {}  # every case clean since 2026-12-22
 
 
 def _cases():

@@ -1,6 +1,6 @@
 """The trunk turns toward what the arm alone reaches badly (core.motion.torso): a ride far
 out and up is played with the torso turned to it and the elbow bent; the default kit's
-grooves are played upright; the turn is smooth and ahead of the stroke; the collision
+grooves turn a little toward the ride, floor tom and crash only, where that plays clean; the turn is smooth and ahead of the stroke; the collision
 model's trunk and head turn with it; check-motion reports it."""
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from core.motion.check import check_performance
 from core.motion.collide import CollisionModel
 from core.motion.performance import Performance
 from core.motion.rig import DrummerRig
-from core.motion.torso import LEAD, TorsoTrack, spine_joints
+from core.motion.torso import LEAD, NATURAL_MAX, TorsoTrack, spine_joints
 from core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -65,20 +65,73 @@ def test_a_far_high_ride_is_played_with_the_torso_turned_and_the_elbow_bent():
     assert summary["limit_violations"] == 0
 
 
-@pytest.mark.parametrize("song", ["jazz-ride", "rock-beat"])
-def test_the_default_kit_is_played_upright(song):
-    """No gratuitous motion: hi-hat, ride, snare, toms and crash of the default kit are
-    reached bent and below the shoulder, so the trunk stays as it sits."""
+SIDE_DRUMS = ("ride", "floortom", "crash")  # what a drummer turns toward on the default kit
+
+
+@pytest.mark.parametrize("song", ["jazz-ride", "rock-beat", "funk-16ths", "tom-fill"])
+def test_the_default_kit_turns_a_little_and_only_toward_ride_floor_tom_and_crash(song):
+    """No gratuitous motion: hi-hat, snare and rack toms are played from the seated trunk;
+    toward the ride, the floor tom and the crash (off to the side, reached without strain)
+    the trunk turns a little (at most NATURAL_MAX), where the turned passage plays clean."""
     perf = _perf("default", song)
     times = np.arange(0.0, perf.length, 1.0 / 60.0)
     deg = perf.torso.degrees_at(times)
-    assert float(np.abs(deg).max()) < 3.0
+    assert float(np.abs(deg).max()) <= math.degrees(NATURAL_MAX) + 1e-6
+    assert float(np.abs(deg[:, 1]).max()) == 0.0  # no lean: nothing low and far
+    hands = [s for s in perf.strokes if s.limb in ("RH", "LH")]
+    for s in hands:
+        yaw = float(perf.torso.degrees_at([s.time])[0, 0])
+        if abs(yaw) > 3.0:  # turned here: a side drum is being played or is near
+            near = {x.hitpoint.split("/")[0].rstrip("0123456789") for x in hands
+                    if abs(x.time - s.time) <= LEAD + 0.5}
+            assert near & set(SIDE_DRUMS), (s.time, s.hitpoint, yaw, near)
     _, summary = check_performance(perf)
-    assert summary["max_torso_yaw_deg"] < 3.0 and summary["max_torso_lean_deg"] < 3.0
+    assert summary["max_penetration_mm"] <= 5.0, summary["max_penetration_pair"]
+    assert summary["max_tip_speed_mps"] <= 15.0
+    if song == "jazz-ride":  # the ride pattern: turned toward the ride, on the right
+        ride = [float(perf.torso.degrees_at([s.time])[0, 0]) for s in hands
+                if s.hitpoint.startswith("ride/")]
+        assert ride and max(ride) <= -5.0, ride
+    if song == "funk-16ths":  # hi-hat, snare: upright
+        assert float(np.abs(deg).max()) < 3.0
+
+
+def test_a_passage_that_plays_worse_turned_is_turned_half_then_not_at_all(monkeypatch):
+    """The verification of core.motion.performance: a turned passage reported as going
+    through the kit is tried at half the turn and then played upright; the others keep
+    theirs."""
+    import core.motion.performance as P
+    from core.motion.torso import runs
+
+    kit = _kit("default")
+    s, _ = load_song(ROOT / "songs" / "tom-fill.toml", kit)
+    full = Performance.build(kit, s)
+    passages = runs(full.torso)
+    assert len(passages) >= 2
+    first = passages[0]
+    seen = []
+    real = P._passage_figures
+
+    def reported(perf, arms, torso, times, passages):
+        out = real(perf, arms, torso, times, passages)
+        turned = float(np.abs(torso.at([0.5 * (first[0] + first[1])])[0]).max())
+        seen.append(turned)
+        # The first passage goes 10 mm through the kit whenever its trunk is turned.
+        return [(0.010 if n == 0 and turned > 0.0 else d, v) for n, (d, v) in enumerate(out)]
+
+    monkeypatch.setattr(P, "_passage_figures", reported)
+    perf = Performance.build(kit, s)
+    mid = 0.5 * (first[0] + first[1])
+    assert float(np.abs(perf.torso.at([mid])[0])[0]) == 0.0  # played upright at last
+    assert len([x for x in seen if x > 0.0]) == 2  # ... after full and half
+    for t0, t1 in passages[1:]:  # the others as turned as before
+        m = 0.5 * (t0 + t1)
+        assert perf.torso.at([m])[0] == pytest.approx(full.torso.at([m])[0])
 
 
 @pytest.mark.parametrize("kit_name, song", [("ride-far-right-high", "jazz-ride"),
-                                            ("ride-far-right-high", "waltz")])
+                                            ("ride-far-right-high", "waltz"),
+                                            ("default", "jazz-ride"), ("default", "rock-beat")])
 def test_the_turn_is_smooth_and_comes_before_the_stroke(kit_name, song):
     perf = _perf(kit_name, song)
     fps = 120.0
