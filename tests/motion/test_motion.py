@@ -338,3 +338,21 @@ def test_a_block_with_its_own_tempo_times_its_strokes_by_it():
     alone = Performance.build(kit, Song(tempo=60.0, blocks=[Block(notes=dict(quarters))]),
                               rig=rig)
     assert [d for _, d in _downstrokes(alone, hand)][1:] == pytest.approx(slow[1:])
+
+
+def test_the_hand_under_a_crossing_is_not_pulled_back_behind_the_body():
+    """The tom fill on the default kit, where the arms cross after the crash: the left
+    elbow hangs along the leaning trunk (~9 cm behind the shoulder in the kit's frame: the
+    trunk's own 18° lean) and is not pulled 20 cm behind it (23.8 cm at 4.43 s before the
+    trunk turned toward the crash; 18.6 cm since)."""
+    from core.motion.collide import forward_many
+
+    kit, rig = kit_and_rig(False)
+    song, _ = load_song(ROOT / "songs" / "tom-fill.toml", kit)
+    perf = Performance.build(kit, song, rig=rig)
+    t = np.arange(0.0, perf.length, 1.0 / 60.0)
+    pos, _ = forward_many(rig, perf.angles_many(t))
+    sk = rig.skel
+    behind = pos[:, sk.index("l_shoulder"), 2] - pos[:, sk.index("l_elbow"), 2]
+    assert 0.05 < float(np.median(behind)) < 0.11
+    assert float(behind.max()) < 0.20, (float(behind.max()), float(t[int(behind.argmax())]))
