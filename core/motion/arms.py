@@ -519,6 +519,15 @@ def _ball_between(e0: np.ndarray, e1: np.ndarray, w: np.ndarray, near: np.ndarra
     return np.where((da <= db)[:, None], out[0], out[1])
 
 
+def step32_seconds(stroke: Stroke, tempo: float,
+                   block_tempos: Sequence[float] | None = None) -> float:
+    """A 1/32 step in seconds where ``stroke`` is played: at its block's tempo as played
+    (``block_tempos``, one per block of the song) or, without them, at ``tempo``."""
+    if block_tempos and stroke.block < len(block_tempos):
+        tempo = block_tempos[stroke.block]
+    return 60.0 / tempo / 8.0
+
+
 def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Stroke]],
                     tempo: float, bar: float, length: float,
                     block_tempos: Sequence[float] | None = None) -> ArmTrack:
@@ -526,10 +535,6 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
     order, all for this hand. ``block_tempos``: each block's tempo as played (a block
     with a tempo of its own times its strokes' approach and rebound by it); None: all at
     ``tempo``."""
-    def step32(s: Stroke) -> float:
-        t = block_tempos[s.block] if block_tempos and s.block < len(block_tempos) else tempo
-        return 60.0 / t / 8.0
-
     keys: list[tuple[float, np.ndarray, int]] = []  # (time, angles, ease INTO this key)
     tips = [s.hitpoint for _, s in strokes if planner.kinds.get(s.hitpoint) == "tip"]
     home = max(set(tips), key=tips.count) if tips else None
@@ -555,7 +560,7 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
         # The approach shortens when strokes are close: a 1/16 at most, 45 % of the gap,
         # and never longer than a drummer's downstroke (a slow song is not played in
         # slow motion: the time left goes to the move from the last drum).
-        down = min(2.0 * step32(s), 0.45 * gap, MAX_DOWN)
+        down = min(2.0 * step32_seconds(s, tempo, block_tempos), 0.45 * gap, MAX_DOWN)
         # The tip cannot fall faster than about 3.5 m/s on average.
         return down, min(stroke_height(s.velocity), 3.5 * down)
 
@@ -607,7 +612,7 @@ def build_arm_track(planner: ArmPlanner, side: str, strokes: list[tuple[int, Str
         add(s.time, impact_angles, EASE_IN)
         impacts.append((s.time, idx, s.hitpoint))
         gap_next = strokes[n + 1][1].time - s.time if n + 1 < len(strokes) else math.inf
-        rebound = min(step32(s), 0.3 * gap_next, MAX_REBOUND)
+        rebound = min(step32_seconds(s, tempo, block_tempos), 0.3 * gap_next, MAX_REBOUND)
         # The rebound lifts the tip clear of the head at once (a ghost note too), and only
         # a little back toward the drummer, so its arc does not graze the head.
         rh = max(0.6 * h, MIN_REBOUND_HEIGHT)

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from core.motion.arms import EASE_IN, EASE_OUT, EASE_SMOOTH, ArmTrack
+from core.motion.arms import EASE_IN, EASE_OUT, EASE_SMOOTH, ArmTrack, step32_seconds
 from core.motion.rig import SIDE_PREFIX, DrummerRig
 from core.timeline import Stroke
 
@@ -70,8 +70,7 @@ def build_foot_track(rig: DrummerRig, foot: str, strokes: list[tuple[int, Stroke
     prev = -math.inf
     for n, (t, what, idx, s) in enumerate(events):
         nxt = events[n + 1][0] if n + 1 < len(events) else math.inf
-        bt = block_tempos[s.block] if block_tempos and s.block < len(block_tempos) else tempo
-        step32 = 60.0 / bt / 8.0
+        step32 = step32_seconds(s, tempo, block_tempos)
         if what == "pedal":
             # The foot starts its motion ahead of the pedal: the lift begins a 1/16 early.
             up = min(2.0 * step32, 0.45 * (t - prev), 0.15)

@@ -19,7 +19,7 @@ from core.motion.pedals import pedal_transforms
 from core.motion.plan import planned_strokes
 from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
-from core.motion.torso import TorsoTrack, plan_torso, quantize, resolve_arms, runs, without
+from core.motion.torso import TorsoTrack, plan_torso, resolve_arms, runs, scaled
 from core.song.model import Song
 from core.tempomap import played_tempos
 from core.timeline import Stroke, length_seconds
@@ -28,13 +28,13 @@ PEDAL_LAG = 0.015  # s: the pedal board follows the foot this late
 HIHAT_GAP = 0.015  # m: the top cymbal's lift off the bottom one, fully open
 NECK_SHARE = 0.6  # of the head's turn taken by the neck, the rest by the skull base
 HANDS = ("RH", "LH")
+FEET = ("RF", "LF")
 # A turned passage is kept where it plays as cleanly as check-motion asks with a margin
 # (reroute's figures: 3 mm, 14 m/s), or no worse than upright.
 TURN_KEEP_DEPTH = 0.003  # m
 TURN_KEEP_SPEED = 14.0  # m/s
 TURN_CHECK_FPS = 60.0  # check-motion's frames
 TURN_LEVELS = (1.0, 0.5)  # a passage that plays worse turned is tried at half, then upright
-FEET = ("RF", "LF")
 
 
 @dataclass
@@ -201,14 +201,17 @@ def _verified_turns(perf: Performance, planner: ArmPlanner) -> dict[str, ArmTrac
     times = grid[np.logical_or.reduce([(grid >= t0) & (grid <= t1) for t0, t1 in passages])]
     base = None  # the upright figures, measured when a passage is not clean turned
     scale = [1.0] * len(passages)
-    for _ in TURN_LEVELS:
-        torso = _scaled(full, passages, scale)
+    for attempt in range(len(TURN_LEVELS) + 1):
+        torso = scaled(full, passages, scale)
         turned = copy.deepcopy(upright)
         resolve_arms(planner, turned, torso, keep_planners=True)
+        if attempt == len(TURN_LEVELS):
+            break  # upright through what was worse at every level
         figures = _passage_figures(perf, turned, torso, times, passages)
         if base is None and any(d > TURN_KEEP_DEPTH or v > TURN_KEEP_SPEED
                                 for d, v in figures):
-            base = _passage_figures(perf, upright, without(full, passages), times, passages)
+            base = _passage_figures(perf, upright, scaled(full, passages, [0.0] * len(passages)),
+                                    times, passages)
         worse = [n for n, ((d1, v1), (d0, v0)) in enumerate(zip(figures, base or figures))
                  if scale[n] > 0.0 and (d1 > max(d0, TURN_KEEP_DEPTH) + 1e-6
                                         or v1 > max(v0, TURN_KEEP_SPEED) + 1e-6)]
@@ -216,24 +219,9 @@ def _verified_turns(perf: Performance, planner: ArmPlanner) -> dict[str, ArmTrac
             break
         for n in worse:  # the next level down: half, then upright
             scale[n] = next((f for f in TURN_LEVELS if f < scale[n]), 0.0)
-    else:
-        torso = _scaled(full, passages, scale)
-        turned = copy.deepcopy(upright)
-        resolve_arms(planner, turned, torso, keep_planners=True)
     perf.torso = torso
     planner.__dict__.pop("_turned_planners", None)  # for building only (see resolve_arms)
     return turned
-
-
-def _scaled(track: TorsoTrack, passages: list[tuple[float, float]], scale: list[float]
-            ) -> TorsoTrack:
-    """``track`` with each passage's turn and lean scaled (on the torso's grid)."""
-    yaw, lean = track.yaw.copy(), track.lean.copy()
-    for (t0, t1), f in zip(passages, scale):
-        inside = (track.times > t0) & (track.times < t1)
-        yaw[inside] = [quantize(v * f) for v in yaw[inside]]
-        lean[inside] = [quantize(v * f) for v in lean[inside]]
-    return TorsoTrack(track.times, yaw, lean, track.joints, track.yaw_share, track.lean_share)
 
 
 def _passage_figures(perf: Performance, arms: dict[str, ArmTrack], torso: TorsoTrack,

@@ -352,13 +352,15 @@ def runs(track: TorsoTrack) -> list[tuple[float, float]]:
     return out
 
 
-def without(track: TorsoTrack, dropped: list[tuple[float, float]]) -> TorsoTrack:
-    """``track`` upright through the passages ``dropped`` (of ``runs``)."""
+def scaled(track: TorsoTrack, passages: list[tuple[float, float]],
+           factors: list[float]) -> TorsoTrack:
+    """``track`` with the turn and lean of each passage (of ``runs``) scaled by its factor,
+    on the STEP grid (0: upright through it)."""
     yaw, lean = track.yaw.copy(), track.lean.copy()
-    for t0, t1 in dropped:
+    for (t0, t1), f in zip(passages, factors):
         inside = (track.times > t0) & (track.times < t1)
-        yaw[inside] = 0.0
-        lean[inside] = 0.0
+        yaw[inside] = [quantize(v * f) for v in yaw[inside]]
+        lean[inside] = [quantize(v * f) for v in lean[inside]]
     return replace(track, yaw=yaw, lean=lean)
 
 
