@@ -94,6 +94,54 @@ def bench_live_block(buffer_ms: float = 30.0, seconds: float = 20.0) -> None:
               f"ms, worst {c.max():.2f} ms (load average {os.getloadavg()[0]:.1f})")
 
 
+def bench_live_contended(buffer_ms: float = 30.0, seconds: float = 10.0) -> None:
+    """The same blocks while another thread runs pure Python without a pause (as Textual
+    laying out and painting): each engine's block, called as the audio callback calls it,
+    waits for the GIL. numpy's mixer makes hundreds of calls a block and waits at each;
+    a compiled kernel (numba's, or the one built ahead of time: core/audio/aot.py) is one
+    call. A block that takes longer than its duration is a gap in the sound."""
+    import threading
+
+    from core.audio import aot
+
+    kit = load_kit(ROOT / "kits" / "default.toml")
+    song = dense_song(kit, minutes=0.5)
+    bank = VoiceBank.from_kit(kit, song, 44100)
+    ev, _, _ = render_events(bank, Score.from_song(kit, song))
+    block = int(44100 * buffer_ms / 1000)
+    engines = ["numpy", "numba"] + (["ahead of time"] if aot.kernel() is not None else [])
+    stop = threading.Event()
+
+    def busy() -> None:
+        x = 0
+        while not stop.is_set():
+            for i in range(1000):
+                x += i * i
+
+    t = threading.Thread(target=busy, daemon=True)
+    t.start()
+    try:
+        for engine in engines:
+            m = Mixer(bank, engine="auto" if engine == "ahead of time" else engine)
+            if engine == "numba":
+                m.warm()
+            buf = np.zeros((block, 2), np.float32)
+            e, costs = 0, []
+            for a in range(0, int(44100 * seconds), block):
+                buf[:] = 0
+                t0 = time.perf_counter()
+                e = m.mix_into(buf, a, ev, e)
+                costs.append(time.perf_counter() - t0)
+            c = np.array(costs) * 1000
+            print(f"live stream against a busy Python thread, {engine}: median "
+                  f"{np.median(c):.2f} ms, 99th percentile {np.percentile(c, 99):.2f} ms, "
+                  f"worst {c.max():.2f} ms; {int((c > buffer_ms).sum())} of {len(c)} blocks "
+                  f"over their {buffer_ms:g} ms (load average {os.getloadavg()[0]:.1f})")
+    finally:
+        stop.set()
+        t.join()
+
+
 def long_demo(folder: Path, target_s: float = 180.0) -> Path:
     """The rock demo, its blocks repeated to about ``target_s`` seconds."""
     src = (ROOT / "songs" / "rock-beat.toml").read_text()
@@ -150,4 +198,5 @@ def bench_cli() -> None:
 if __name__ == "__main__":
     bench_kernel()
     bench_live_block()
+    bench_live_contended()
     bench_cli()

@@ -1,7 +1,8 @@
 """The live app as a user runs it: a demo song played in tmux, for each view protocol at
 120x40 and 80x24. Reports bytes written to the terminal per second (tmux pipe-pane),
 view frames shown per second, CPU (% of one core) and RSS of the app while playing, RSS
-idle, and key-to-screen latency (a velocity key while playing until tmux's screen shows
+idle, RSS after the edits and the play (the app's own, and its motion worker's child while
+that still lives: it exits 20 s after its last job), and key-to-screen latency (a velocity key while playing until tmux's screen shows
 it; median and worst of several presses); first the time to the grid and to the drummer
 on a cold start, a new song and a warm start. Prints figures; asserts nothing.
 
@@ -62,6 +63,22 @@ def rss_mib(pid: int) -> float:
     return 0.0
 
 
+def children_rss_mib(pid: int) -> float:
+    """RSS of the app's child processes (the motion worker while it lives)."""
+    total = 0.0
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            kids = (task / "children").read_text().split()
+        except OSError:
+            continue
+        for kid in kids:
+            try:
+                total += rss_mib(int(kid))
+            except OSError:
+                pass
+    return total
+
+
 def wait_for(pred, timeout: float, step: float = 0.05):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -117,6 +134,11 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
                 lat.append((time.monotonic() - k0) * 1000)
             time.sleep(0.15)
         tmux(sock, "pipe-pane")
+        # After the edits (each velocity a new song: its performance is built anew, by the
+        # motion worker's child process) and the play, the app stopped and left alone.
+        tmux(sock, "send-keys", "F5")
+        time.sleep(4.0)
+        rss_after, rss_child = rss_mib(pid), children_rss_mib(pid)
         tmux(sock, "send-keys", "C-q")  # quit (unsaved: asks again)
         time.sleep(0.3)
         tmux(sock, "send-keys", "C-q")
@@ -130,8 +152,8 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
         frames = len(shown) / (w1 - w0)
     return {"mode": mode, "size": f"{cols}x{rows}", "kbps": (size1 - size0) / (w1 - w0) / 1024,
             "fps": frames, "cpu": 100 * (cpu1 - cpu0) / (w1 - w0), "rss_idle": rss_idle,
-            "rss_play": rss_play, "grid_s": t_grid,
-            "lat_med": statistics.median(lat) if lat else float("nan"),
+            "rss_play": rss_play, "rss_after": rss_after, "rss_child": rss_child,
+            "grid_s": t_grid, "lat_med": statistics.median(lat) if lat else float("nan"),
             "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat),
             "key": "v" if view_instead else "+/-"}
 
@@ -141,7 +163,8 @@ def median_run(mode: str, cols: int, rows: int, seconds: float, tmp: Path,
     """The median of each figure over ``repeat`` runs (the worst latency: the worst)."""
     runs = [run_one(mode, cols, rows, seconds, tmp, i) for i in range(repeat)]
     out = dict(runs[0])
-    for k in ("kbps", "fps", "cpu", "rss_idle", "rss_play", "grid_s", "lat_med"):
+    for k in ("kbps", "fps", "cpu", "rss_idle", "rss_play", "rss_after", "rss_child", "grid_s",
+              "lat_med"):
         out[k] = statistics.median(r[k] for r in runs)
     out["lat_max"] = max(r["lat_max"] for r in runs)
     out["lat_n"] = sum(r["lat_n"] for r in runs)
@@ -214,7 +237,8 @@ def main() -> int:
     if args.starts_only:
         return 0
     print(f"{'mode':<10} {'size':<7} {'KB/s':>7} {'fps':>5} {'CPU%':>5} {'RSS idle':>8} "
-          f"{'RSS play':>8} {'grid s':>6} {'key ms med/max':>15} key")
+          f"{'RSS play':>8} {'RSS after':>9} {'+child':>6} {'grid s':>6} "
+          f"{'key ms med/max':>15} key")
     with tempfile.TemporaryDirectory() as tmp:
         # Every run starts warm, as a user's second start: the song's performance cached
         # (by one start of the app, whose kit and song are the cache's key).
@@ -229,6 +253,7 @@ def main() -> int:
                 seen = "" if r["lat_n"] == keys else f" ({r['lat_n']}/{keys} keys seen)"
                 print(f"{r['mode']:<10} {r['size']:<7} {r['kbps']:7.1f} {r['fps']:5.1f} "
                       f"{r['cpu']:5.0f} {r['rss_idle']:7.0f}M {r['rss_play']:7.0f}M "
+                      f"{r['rss_after']:8.0f}M {r['rss_child']:5.0f}M "
                       f"{r['grid_s']:6.1f} {r['lat_med']:7.0f}/{r['lat_max']:<5.0f}  "
                       f"{r['key']}{seen}",
                       flush=True)

@@ -223,6 +223,19 @@ class _Pickler(pickle.Pickler):
         return self._ids.get(id(obj))
 
 
+def dumps(value, refs: dict | None = None) -> bytes:
+    """``value`` as bytes, the objects in ``refs`` named instead of held (as an entry)."""
+    buf = io.BytesIO()
+    _Pickler(buf, refs or {}).dump(value)
+    return buf.getvalue()
+
+
+def loads(data: bytes, refs: dict | None = None):
+    """What ``dumps`` wrote, by the same unpickler as an entry (numpy arrays and
+    drumtutor's own classes only), the names in ``refs`` bound to the caller's objects."""
+    return _Unpickler(data, refs or {}).load()
+
+
 def _entry_path(root: Path, kind: str, key: str) -> Path:
     return root / kind / f"{key}.bin"
 
@@ -257,7 +270,7 @@ def load(kind: str, key: str, refs: dict | None = None):
     if not hmac.compare_digest(tag, want):
         return None
     try:
-        value = _Unpickler(payload, refs or {}).load()
+        value = loads(payload, refs)
     except Exception:  # noqa: BLE001 - a bad entry is a miss, whatever is wrong with it
         return None
     try:
@@ -276,12 +289,10 @@ def store(kind: str, key: str, value, refs: dict | None = None) -> bool:
     secret = _secret(root)
     if secret is None:
         return False
-    buf = io.BytesIO()
     try:
-        _Pickler(buf, refs or {}).dump(value)
+        payload = dumps(value, refs)
     except Exception:  # noqa: BLE001 - something in the value cannot be kept: not cached
         return False
-    payload = buf.getvalue()
     if len(payload) + 64 > MAX_BYTES:
         return False
     tag = hmac.new(secret, key.encode() + b"\0" + payload, hashlib.sha256).digest()

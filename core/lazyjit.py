@@ -13,15 +13,40 @@ compiled against real dispatchers, and later calls from Python go straight to nu
 ``loaded()`` says whether that has happened: callers with a numpy path of their own take
 it while numba is not loaded (``core.motion.collide``), so a process that does not need
 the IK never pays for numba.
+
+``without_numba()`` marks a stretch of work on one thread that must not load numba: a
+kernel's first call raises ``NeedsNumba`` there instead. The app tries its derived work
+that way and hands what needs the IK to a child process (``core.motion.worker``), so the
+app itself never holds numba's ~100 MiB.
 """
 from __future__ import annotations
 
 import sys
 import threading
+from contextlib import contextmanager
 
 _PENDING: list[LazyKernel] = []
 _LOCK = threading.RLock()
 _LOADED = False
+
+
+_THREAD = threading.local()
+
+
+class NeedsNumba(RuntimeError):
+    """A kernel was called inside ``without_numba()`` before numba was loaded."""
+
+
+@contextmanager
+def without_numba():
+    """On this thread, while inside: a kernel's first call raises ``NeedsNumba`` rather
+    than import numba (once numba is loaded, kernels simply run)."""
+    before = getattr(_THREAD, "forbid", False)
+    _THREAD.forbid = True
+    try:
+        yield
+    finally:
+        _THREAD.forbid = before
 
 
 class LazyKernel:
@@ -38,6 +63,8 @@ class LazyKernel:
 
     def __call__(self, *args, **kwargs):
         if self.real is None:
+            if getattr(_THREAD, "forbid", False) and not _LOADED:
+                raise NeedsNumba(f"{self.__qualname__} needs numba")
             materialize()
         return self.real(*args, **kwargs)
 

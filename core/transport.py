@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 
 from core.audio.feed import Feed
-from core.audio.kernel import FREE, _start_fade
+from core.audio.npmix import start_fade
+from core.audio.voices import FREE
 from core.audio.mixer import Events, Mixer, VoiceBank
 from core.audio.output import AudioOutput
 from core.audio.render import MASTER_GAIN, to_output
@@ -144,7 +145,7 @@ class Transport:
         n = max(1, round(STOP_FADE_S * self.rate))
         for v in range(st.state.shape[0]):
             if st.state[v] != FREE:
-                _start_fade(st.state, st.fade_left, st.fade_scale, v, n)
+                start_fade(st, v, n)  # plain Python: a stop needs no compiled kernel
 
     def _block_span_s(self, loop: tuple[int, int]) -> tuple[float, float]:
         a, b = self._prog.span(loop)

@@ -33,8 +33,20 @@ def main() -> int:
     song, kit = load_song(paths.DEFAULT_SONG, kit)
     check_performance(Performance.build(kit, song, song.tempo))  # IK, planner, collisions
     sixel.encode(np.zeros((12, 16, 3), np.uint8))
-    Mixer(VoiceBank.from_kit(kit, song), engine="numba").warm()  # the live stream's kernel
+    Mixer(VoiceBank.from_kit(kit, song), engine="numba").warm()
     print(f"numba's kernels compiled (or found in its cache) in {time.monotonic() - t0:.1f} s")
+    # The live stream's kernel as an extension module of its own: the app plays without
+    # loading numba (core/audio/aot.py). Needs a C compiler; without one numba plays.
+    t0 = time.monotonic()
+    try:
+        from core.audio import aot
+
+        if aot.kernel() is None:
+            aot.build()
+        print(f"the live mixer compiled ahead of time in {time.monotonic() - t0:.1f} s")
+    except Exception as exc:  # noqa: BLE001 - optional: the app loads numba to play then
+        print(f"note: the live mixer was not compiled ahead of time ({exc}); "
+              "the app will load numba to play")
     return 0
 
 

@@ -46,3 +46,23 @@ def test_the_audio_kernel_imported_after_the_ik_compiles():
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                        check=False, env={**__import__("os").environ, "DRUMTUTOR_CACHE": "off"})
     assert r.returncode == 0, r.stderr
+
+
+def test_without_numba_a_first_call_raises_instead_of_loading_it_on_that_thread_only():
+    code = (
+        "import sys, threading\n"
+        "from core.lazyjit import njit, without_numba, NeedsNumba, loaded\n"
+        "@njit(cache=False)\n"
+        "def f(x):\n    return x + 1\n"
+        "try:\n"
+        "    with without_numba():\n        f(1)\n"
+        "    raise SystemExit('no NeedsNumba')\n"
+        "except NeedsNumba:\n    pass\n"
+        "assert not loaded() and 'numba' not in sys.modules\n"
+        "with without_numba():\n"
+        "    t = threading.Thread(target=lambda: f(1)); t.start(); t.join()\n"  # another thread
+        "assert loaded()\n"
+        "with without_numba():\n    assert f(2) == 3\n")  # loaded: kernels simply run
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       check=False)
+    assert r.returncode == 0, r.stderr

@@ -188,10 +188,12 @@ class DrumtutorApp(App):
         self.kit_editor.rebuild()
         self.grid.focus()
         want_view = self.view is not None
+        from core.motion.worker import MotionWorker
+
         self.deriver = Deriver(self._post("sticking"),
                                self._post("performance") if want_view else None,
                                self._post("error"), after=self._update_transport,
-                               figure=self.figure)
+                               figure=self.figure, worker=MotionWorker(self.figure))
         self._derive()
         if want_view:
             self.call_after_refresh(self._start_view)

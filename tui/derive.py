@@ -7,6 +7,11 @@ an older revision is still delivered (the app shows it as stale until the newest
 A request may be a function that makes the job: it is called here, on the worker thread,
 once the burst is over, so the copy of the song and kit a job needs is made once a burst
 and off the UI thread, not once a key on it.
+
+With a ``MotionWorker`` (the app's case) each part is first tried here without numba: a
+performance or reach table already in the disk cache needs none. What needs the IK (a new
+kit or song) is built in the worker's child process instead, so the app never loads
+numba's ~100 MiB, and the IK's CPU does not compete with the UI thread for the GIL.
 """
 from __future__ import annotations
 
@@ -37,9 +42,10 @@ class Deriver:
                  on_performance: Callable[[int, Any], None] | None = None,
                  on_error: Callable[[int, BaseException], None] | None = None,
                  after: Callable[[Job], None] | None = None, debounce_s: float = 0.12,
-                 figure: Any | None = None) -> None:
+                 figure: Any | None = None, worker: Any | None = None) -> None:
         self.on_sticking = on_sticking
         self.figure = figure  # which humanoid plays (core.motion.figure); None: default
+        self.worker = worker  # core.motion.worker.MotionWorker, or None: all done here
         self.on_performance = on_performance
         self.on_error = on_error
         self.after = after  # extra work per job (the transport's new events)
@@ -69,6 +75,8 @@ class Deriver:
         with self._cond:
             self._stop = True
             self._cond.notify_all()
+        if self.worker is not None:
+            self.worker.close()  # a build in progress ends: its answer would be dropped
         self._thread.join(timeout)
 
     def _next(self) -> Job | None:
@@ -97,27 +105,51 @@ class Deriver:
                 with self._cond:
                     self._busy = False
 
-    def _run(self) -> None:
+    def _here_or_in_worker(self, kind: str, job: Job):
+        """``planned_strokes`` or the (cached) performance for the job: in this process
+        when that needs no numba or there is no worker, else in the worker's child."""
+        from core.lazyjit import NeedsNumba, without_numba
+        from core.motion import cached
         from core.motion.plan import planned_strokes
 
+        build = planned_strokes if kind == "sticking" else cached.performance
+        if self.worker is None:
+            return build(job.kit, job.song, figure=self.figure)
+        try:
+            with without_numba():
+                return build(job.kit, job.song, figure=self.figure)
+        except NeedsNumba:
+            from core.motion.worker import WorkerUnavailable
+
+            ask = self.worker.sticking if kind == "sticking" else self.worker.performance
+            try:
+                return ask(job.kit, job.song)
+            except WorkerUnavailable:
+                if self._stopping():
+                    raise
+                return build(job.kit, job.song, figure=self.figure)  # no child: here then
+
+    def _run(self) -> None:
         while (job := self._next()) is not None:
             try:
                 # The same reach-aware plan the performance below plays.
-                self.on_sticking(job.revision, planned_strokes(job.kit, job.song,
-                                                               figure=self.figure))
+                self.on_sticking(job.revision, self._here_or_in_worker("sticking", job))
                 if self.after is not None:
                     self.after(job)
                 if self.on_performance is not None and not self._superseded():
-                    from core.motion import cached  # read back when played before
-
-                    self.on_performance(job.revision, cached.performance(job.kit, job.song,
-                                                                         figure=self.figure))
+                    # read back from the disk cache when played before
+                    self.on_performance(job.revision,
+                                        self._here_or_in_worker("performance", job))
             except Exception as exc:  # noqa: BLE001 - shown in the status line, thread lives on
                 if self.on_error is not None:
                     self.on_error(job.revision, exc)
             finally:
                 with self._cond:
                     self._busy = False
+
+    def _stopping(self) -> bool:
+        with self._cond:
+            return self._stop
 
     def _superseded(self) -> bool:
         """A newer edit is waiting: skip the slow part, it would be stale at once."""

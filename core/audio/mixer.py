@@ -392,6 +392,10 @@ def load_kernel_in_background(bank: VoiceBank) -> None:
     Called when the live stream is first started, not before: an app that is not
     playing never holds numba."""
     global _kernel_loading
+    from core.audio import aot
+
+    if aot.kernel() is not None:
+        return  # built ahead of time: no numba to load (core/audio/aot.py)
     with _KERNEL_LOCK:
         if _kernel_loading:
             return
@@ -416,8 +420,9 @@ class Mixer:
 
     ``engine``: "numba" (the compiled kernel, for the live stream), "numpy" (the same
     samples bit for bit without loading numba, for files: see ``core.audio.npmix``) or
-    "auto" (numpy until ``load_kernel_in_background`` has the kernel ready, then numba:
-    both give the same samples and share the voice state, so the switch is seamless)."""
+    "auto" (the kernel compiled ahead of time, ``core.audio.aot``, when it was built; else
+    numpy until ``load_kernel_in_background`` has the kernel ready, then numba: all give
+    the same samples and share the voice state, so the switch is seamless)."""
 
     def __init__(self, bank: VoiceBank, max_voices: int = MAX_VOICES,
                  steal_fade_s: float = STEAL_FADE_S, choke_fade_s: float = CHOKE_FADE_S,
@@ -451,6 +456,17 @@ class Mixer:
         """Add samples [start, start + len(out)) to ``out``; returns the next event index."""
         offs, lens, data = self.bank.packed()
         st = self.state
+        if self.engine == "auto":
+            from core.audio import aot
+
+            compiled = aot.kernel()
+            if compiled is not None and out.flags.c_contiguous and out.dtype == np.float32:
+                return int(compiled(
+                    out, int(start), events.onset, events.sound, events.gain_l,
+                    events.gain_r, events.group, events.off_by, int(e0), offs, lens, data,
+                    st.state, st.sound, st.pos, st.seq, st.off_by, st.fade_left,
+                    st.fade_scale, st.gain_l, st.gain_r, st.counters, int(self.max_voices),
+                    int(self.steal_fade), int(self.choke_fade)))
         if self.engine == "numpy" or (self.engine == "auto" and not _KERNEL_READY.is_set()):
             from core.audio.npmix import mix_block as np_mix
 

@@ -81,3 +81,90 @@ async def test_edits_in_a_burst_copy_the_document_once(rock, monkeypatch):
         app._derive()  # as after one more edit: wakes it, the window is over
         await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
         assert copies == ["derive"]
+
+
+def test_without_a_child_process_the_deriver_builds_here(rock, monkeypatch):
+    """A worker that cannot start (no interpreter to run): the sticking still comes."""
+    from core.motion.worker import MotionWorker
+    from tui.derive import Deriver, Job
+
+    from contextlib import contextmanager
+
+    from core.lazyjit import NeedsNumba
+
+    @contextmanager
+    def needs_numba():  # as a first start's IK would: here it is numba or the child
+        raise NeedsNumba("the IK")
+        yield
+
+    monkeypatch.setattr("core.lazyjit.without_numba", needs_numba)
+    monkeypatch.setattr("core.motion.worker.sys.executable", "/nonexistent/python3")
+    got: list[int] = []
+    errors: list[BaseException] = []
+    done = threading.Event()
+    w = MotionWorker()
+    asked: list[int] = []
+    real = w.sticking
+    w.sticking = lambda kit, song: (asked.append(1), real(kit, song))[1]
+    d = Deriver(lambda rev, s: (got.append(rev), done.set()),
+                on_error=lambda rev, exc: errors.append(exc), debounce_s=0.01, worker=w)
+    try:
+        d.submit(Job(3, *rock))
+        assert done.wait(120)
+        assert got == [3] and not errors
+        assert asked == [1] and w.started == 0  # asked, no child could start: built here
+    finally:
+        d.stop()
+
+
+def test_the_app_builds_the_drummer_in_a_child_and_never_loads_numba(tmp_path):
+    """The app with the view and sound, nothing cached: the first performance, a play and an
+    edit's new performance are all built by the worker's child; the app's own process never
+    imports numba (~100 MiB), and what it shows is what building here gives."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.tui.conftest import ROOT
+
+    code = f"""
+import asyncio, sys, time
+from core.loading import open_song_or_kit
+from core.document import Document
+from core.transport import Transport
+from tui.app import DrumtutorApp
+
+kit, song, _ = open_song_or_kit({str(ROOT / 'songs' / 'rock-beat.toml')!r})
+tr = Transport.for_song(kit, song)
+
+async def until(cond, what):
+    deadline = time.monotonic() + 240
+    while not cond():
+        assert time.monotonic() < deadline, what
+        await asyncio.sleep(0.05)
+
+async def main():
+    app = DrumtutorApp(Document(kit, song, None), tr, "halfblock")
+    async with app.run_test(size=(120, 40)) as pilot:
+        await until(lambda: app.performance is not None, "no first performance")
+        await pilot.press("f5")
+        await asyncio.sleep(1.0)
+        await pilot.press("f5")
+        await until(lambda: not tr.playing, "still playing")
+        await pilot.press("l", "l", "space")
+        await until(lambda: app.doc.revision == 1, "the edit did not happen")
+        await until(lambda: app.performance_revision == 1, "no performance for the edit")
+        assert app.deriver.worker.started >= 1
+        assert "numba" not in sys.modules, "the app loaded numba"
+        edited, strokes = app.doc.song, app.strokes
+    from core.motion.plan import planned_strokes
+    assert strokes == planned_strokes(kit, edited), "the child's sticking differs"
+
+asyncio.run(main())
+tr.close()
+"""
+    env = {**os.environ, "DRUMTUTOR_CACHE": str(tmp_path / "cache"), "DRUMTUTOR_AUDIO": "null",
+           "DRUMTUTOR_SHARE": "0", "DRUMTUTOR_HOME": str(tmp_path / "home")}
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True,
+                       text=True, timeout=300, check=False)
+    assert r.returncode == 0, r.stderr[-3000:]

@@ -1,0 +1,138 @@
+"""Key to screen in a real sixel terminal: the app in xterm (``-ti vt340``, the X server a
+virtual one, Xvfb), a demo song playing, a velocity key pressed (XTEST, by ``xdotool``) and
+the time until xterm's window shows the grid header's new velocity, read back as pixels.
+The same for half-blocks in the same xterm, as the peer. Prints figures; asserts nothing.
+
+    .venv/bin/python bench/bench_xterm.py [--presses 12] [--modes sixel,halfblock]
+
+tmux (bench/bench_tui.py) cannot draw sixel: it parses the images and drops them, so its
+figure is the app's side only. Here the terminal decodes and draws every frame, and a key
+waits for whatever xterm is busy with. Each latency runs from just before ``xdotool`` is
+started (its start, a few ms, is counted) to the first screen grab that differs in the
+header's cells; grabs take ~1-3 ms each, so a figure may be that much late.
+Needs Xvfb, xterm and xdotool (Debian: ``apt-get install xvfb xterm xdotool``).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+APP = ROOT / ".venv" / "bin" / "drumtutor"
+SONG = ROOT / "songs" / "rock-beat.toml"
+COLS, ROWS = 120, 40
+CELL_W, CELL_H, BORDER = 6, 13, 2  # xterm's "6x13" font and its default inner border
+# The grid header's velocity ("vel 100 O"): row 1, after "block 1/4  32/32 steps  4/4  ".
+HEADER = (1, 28, 44)  # row, first and last column
+
+
+def grab(display: str, box: tuple[int, int, int, int]) -> bytes:
+    from PIL import ImageGrab
+
+    return ImageGrab.grab(bbox=box, xdisplay=display).tobytes()
+
+
+def wait_for(pred, timeout: float, step: float = 0.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        got = pred()
+        if got:
+            return got
+        if step:
+            time.sleep(step)
+    return None
+
+
+def xdotool(display: str, *args: str) -> str:
+    r = subprocess.run(["xdotool", *args], env={**os.environ, "DISPLAY": display},
+                       capture_output=True, text=True, check=False)
+    return r.stdout.strip()
+
+
+def run(mode: str, display: str, presses: int, tmp: Path) -> dict:
+    cache = tmp / "cache"
+    cmd = ["xterm", "-display", display, "-ti", "vt340", "-fn", "6x13",
+           "-geometry", f"{COLS}x{ROWS}+0+0", "-xrm", "XTerm*allowWindowOps: true",
+           "-e", "env", "DRUMTUTOR_AUDIO=null", f"DRUMTUTOR_CACHE={cache}",
+           f"DRUMTUTOR_HOME={tmp / 'home'}", "DRUMTUTOR_SHARE=0",
+           str(APP), str(SONG), "--graphics", mode]
+    term = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    row, c0, c1 = HEADER
+    box = (BORDER + c0 * CELL_W, BORDER + row * CELL_H,
+           BORDER + (c1 + 1) * CELL_W, BORDER + (row + 1) * CELL_H)
+    lat: list[float] = []
+    try:
+        win = wait_for(lambda: xdotool(display, "search", "--pid", str(term.pid)), 20, 0.1)
+        if not win:
+            raise RuntimeError("xterm's window did not appear")
+        win = win.split()[0]
+        xdotool(display, "windowfocus", "--sync", win)
+        blank = grab(display, box)
+        if not wait_for(lambda: grab(display, box) != blank, 60, 0.1):
+            raise RuntimeError("the app's grid never appeared in xterm")
+        time.sleep(4.0)  # the drummer's performance (cached after the first run) and a frame
+        xdotool(display, "key", "F5")
+        time.sleep(1.0)
+        for i in range(presses):
+            key = "plus" if i % 2 == 0 else "minus"
+            before = grab(display, box)
+            time.sleep(0.1)
+            if grab(display, box) != before:  # the header is not still: no figure
+                continue
+            t0 = time.monotonic()
+            xdotool(display, "key", key)
+            if wait_for(lambda b=before: grab(display, box) != b, 5):
+                lat.append((time.monotonic() - t0) * 1000)
+            time.sleep(0.25)
+        xdotool(display, "key", "F5")
+    finally:
+        term.terminate()
+        try:
+            term.wait(5)
+        except subprocess.TimeoutExpired:
+            term.kill()
+    return {"mode": mode, "n": len(lat), "med": statistics.median(lat) if lat else float("nan"),
+            "max": max(lat) if lat else float("nan"), "all": lat}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--presses", type=int, default=12)
+    ap.add_argument("--modes", default="sixel,halfblock")
+    args = ap.parse_args()
+    missing = [t for t in ("Xvfb", "xterm", "xdotool") if shutil.which(t) is None]
+    if missing:
+        print(f"bench_xterm: {', '.join(missing)} not installed: skipped")
+        return 0
+    display = f":{70 + os.getpid() % 20}"
+    server = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x800x24", "-nolisten",
+                               "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        sock = Path(f"/tmp/.X11-unix/X{display[1:]}")
+        if not wait_for(sock.exists, 10, 0.05):
+            print("bench_xterm: Xvfb did not start")
+            return 1
+        with tempfile.TemporaryDirectory() as tmp:
+            print(f"{'mode (xterm -ti vt340, 120x40)':<32} {'key ms median':>13} {'worst':>6} "
+                  f"{'presses seen':>12}")
+            run("halfblock", display, 2, Path(tmp))  # warm-up: the performance cached
+            for mode in args.modes.split(","):
+                r = run(mode, display, args.presses, Path(tmp))
+                print(f"{mode:<32} {r['med']:13.0f} {r['max']:6.0f} "
+                      f"{r['n']:>5}/{args.presses}", flush=True)
+        print(f"load average {os.getloadavg()[0]:.1f}")
+    finally:
+        server.terminate()
+        server.wait()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
