@@ -98,18 +98,18 @@ def bench_live_contended(buffer_ms: float = 30.0, seconds: float = 10.0) -> None
     """The same blocks while another thread runs pure Python without a pause (as Textual
     laying out and painting): each engine's block, called as the audio callback calls it,
     waits for the GIL. numpy's mixer makes hundreds of calls a block and waits at each;
-    a compiled kernel (numba's, or the one built ahead of time: core/audio/aot.py) is one
+    a compiled kernel (numba's, or the one built ahead of time: core/aot.py) is one
     call. A block that takes longer than its duration is a gap in the sound."""
     import threading
 
-    from core.audio import aot
+    from core import aot
 
     kit = load_kit(ROOT / "kits" / "default.toml")
     song = dense_song(kit, minutes=0.5)
     bank = VoiceBank.from_kit(kit, song, 44100)
     ev, _, _ = render_events(bank, Score.from_song(kit, song))
     block = int(44100 * buffer_ms / 1000)
-    engines = ["numpy", "numba"] + (["ahead of time"] if aot.kernel() is not None else [])
+    engines = ["numpy", "numba"] + (["ahead of time"] if aot.kernel("mix_block") is not None else [])
     stop = threading.Event()
 
     def busy() -> None:

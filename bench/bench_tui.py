@@ -1,8 +1,8 @@
 """The live app as a user runs it: a demo song played in tmux, for each view protocol at
 120x40 and 80x24. Reports bytes written to the terminal per second (tmux pipe-pane),
 view frames shown per second, CPU (% of one core) and RSS of the app while playing, RSS
-idle, RSS after the edits and the play (the app's own, and its motion worker's child while
-that still lives: it exits 20 s after its last job), and key-to-screen latency (a velocity key while playing until tmux's screen shows
+idle, RSS after the play and two edits of the grid (the app's own, and its motion worker's child
+while that still lives: it exits 20 s after its last job), and key-to-screen latency (a velocity key while playing until tmux's screen shows
 it; median and worst of several presses); first the time to the grid and to the drummer
 on a cold start, a new song and a warm start. Prints figures; asserts nothing.
 
@@ -134,9 +134,14 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
                 lat.append((time.monotonic() - k0) * 1000)
             time.sleep(0.15)
         tmux(sock, "pipe-pane")
-        # After the edits (each velocity a new song: its performance is built anew, by the
-        # motion worker's child process) and the play, the app stopped and left alone.
+        # After two edits (a stroke added at the cursor and taken away again: each a new
+        # song whose performance is built anew, by the motion worker's child process) and
+        # the play, the app stopped and left alone.
         tmux(sock, "send-keys", "F5")
+        if not view_instead:
+            for _ in range(2):
+                tmux(sock, "send-keys", "Space")
+                time.sleep(3.0)
         time.sleep(4.0)
         rss_after, rss_child = rss_mib(pid), children_rss_mib(pid)
         tmux(sock, "send-keys", "C-q")  # quit (unsaved: asks again)

@@ -9,7 +9,7 @@ tmux (bench/bench_tui.py) cannot draw sixel: it parses the images and drops them
 figure is the app's side only. Here the terminal decodes and draws every frame, and a key
 waits for whatever xterm is busy with. Each latency runs from just before ``xdotool`` is
 started (its start, a few ms, is counted) to the first screen grab that differs in the
-header's cells; grabs take ~1-3 ms each, so a figure may be that much late.
+header's cells, polled every ~2 ms (a grab takes ~1-3 ms), so a figure may be that much late.
 Needs Xvfb, xterm and xdotool (Debian: ``apt-get install xvfb xterm xdotool``).
 """
 from __future__ import annotations
@@ -63,15 +63,19 @@ def run(mode: str, display: str, presses: int, tmp: Path) -> dict:
            "-e", "env", "DRUMTUTOR_AUDIO=null", f"DRUMTUTOR_CACHE={cache}",
            f"DRUMTUTOR_HOME={tmp / 'home'}", "DRUMTUTOR_SHARE=0",
            str(APP), str(SONG), "--graphics", mode]
-    term = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log = open(tmp / f"xterm-{mode}.log", "w")  # noqa: SIM115 - closed with the terminal
+    term = subprocess.Popen(cmd, stdout=log, stderr=log)
     row, c0, c1 = HEADER
     box = (BORDER + c0 * CELL_W, BORDER + row * CELL_H,
            BORDER + (c1 + 1) * CELL_W, BORDER + (row + 1) * CELL_H)
     lat: list[float] = []
+    spawn: list[float] = []  # how long xdotool itself took (started, sent, exited)
     try:
         win = wait_for(lambda: xdotool(display, "search", "--pid", str(term.pid)), 20, 0.1)
         if not win:
-            raise RuntimeError("xterm's window did not appear")
+            log.flush()
+            raise RuntimeError(f"xterm's window did not appear (exit {term.poll()}): "
+                               f"{(tmp / f'xterm-{mode}.log').read_text()[-500:]}")
         win = win.split()[0]
         xdotool(display, "windowfocus", "--sync", win)
         blank = grab(display, box)
@@ -88,8 +92,10 @@ def run(mode: str, display: str, presses: int, tmp: Path) -> dict:
                 continue
             t0 = time.monotonic()
             xdotool(display, "key", key)
-            if wait_for(lambda b=before: grab(display, box) != b, 5):
+            sent = time.monotonic()
+            if wait_for(lambda b=before: grab(display, box) != b, 5, 0.002):
                 lat.append((time.monotonic() - t0) * 1000)
+                spawn.append((sent - t0) * 1000)
             time.sleep(0.25)
         xdotool(display, "key", "F5")
     finally:
@@ -98,8 +104,10 @@ def run(mode: str, display: str, presses: int, tmp: Path) -> dict:
             term.wait(5)
         except subprocess.TimeoutExpired:
             term.kill()
+        log.close()
     return {"mode": mode, "n": len(lat), "med": statistics.median(lat) if lat else float("nan"),
-            "max": max(lat) if lat else float("nan"), "all": lat}
+            "max": max(lat) if lat else float("nan"), "all": lat,
+            "xdotool": statistics.median(spawn) if spawn else float("nan")}
 
 
 def main() -> int:
@@ -111,22 +119,31 @@ def main() -> int:
     if missing:
         print(f"bench_xterm: {', '.join(missing)} not installed: skipped")
         return 0
-    display = f":{70 + os.getpid() % 20}"
-    server = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x800x24", "-nolisten",
-                               "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # -displayfd: the server picks a free display and says which.
+    r, w = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "1280x800x24",
+                               "-nolisten", "tcp"], pass_fds=(w,), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    os.close(w)
+    with os.fdopen(r) as f:
+        display = ":" + f.readline().strip()
     try:
-        sock = Path(f"/tmp/.X11-unix/X{display[1:]}")
-        if not wait_for(sock.exists, 10, 0.05):
+        def answers() -> bool:  # the socket may be there before the server listens
+            return subprocess.run(["xdotool", "getdisplaygeometry"], capture_output=True,
+                                  env={**os.environ, "DISPLAY": display},
+                                  check=False).returncode == 0
+
+        if not wait_for(answers, 10, 0.05):
             print("bench_xterm: Xvfb did not start")
             return 1
         with tempfile.TemporaryDirectory() as tmp:
             print(f"{'mode (xterm -ti vt340, 120x40)':<32} {'key ms median':>13} {'worst':>6} "
-                  f"{'presses seen':>12}")
+                  f"{'presses seen':>12} {'of which xdotool ms':>20}")
             run("halfblock", display, 2, Path(tmp))  # warm-up: the performance cached
             for mode in args.modes.split(","):
                 r = run(mode, display, args.presses, Path(tmp))
                 print(f"{mode:<32} {r['med']:13.0f} {r['max']:6.0f} "
-                      f"{r['n']:>5}/{args.presses}", flush=True)
+                      f"{r['n']:>5}/{args.presses} {r['xdotool']:20.0f}", flush=True)
         print(f"load average {os.getloadavg()[0]:.1f}")
     finally:
         server.terminate()

@@ -24,12 +24,12 @@ from typing import Any
 import numpy as np
 
 from core.audio.feed import Feed
-from core.audio.npmix import start_fade
-from core.audio.voices import FREE
 from core.audio.mixer import Events, Mixer, VoiceBank
+from core.audio.npmix import start_fade
 from core.audio.output import AudioOutput
 from core.audio.render import MASTER_GAIN, to_output
 from core.audio.schedule import Program, Score
+from core.audio.voices import FREE
 from core.errors import SongError
 from core.song.model import TEMPO_RANGE
 

@@ -35,15 +35,17 @@ def main() -> int:
     sixel.encode(np.zeros((12, 16, 3), np.uint8))
     Mixer(VoiceBank.from_kit(kit, song), engine="numba").warm()
     print(f"numba's kernels compiled (or found in its cache) in {time.monotonic() - t0:.1f} s")
-    # The live stream's kernel as an extension module of its own: the app plays without
-    # loading numba (core/audio/aot.py). Needs a C compiler; without one numba plays.
+    # The live stream's mixer and the sixel encoder as an extension module of their own:
+    # the app plays and draws without loading numba (core/aot.py). Needs a C compiler;
+    # without one the app loads numba to play.
     t0 = time.monotonic()
     try:
-        from core.audio import aot
+        from core import aot
 
-        if aot.kernel() is None:
+        if aot.kernel("mix_block") is None:
             aot.build()
-        print(f"the live mixer compiled ahead of time in {time.monotonic() - t0:.1f} s")
+        print(f"the live mixer and sixel encoder compiled ahead of time in "
+              f"{time.monotonic() - t0:.1f} s")
     except Exception as exc:  # noqa: BLE001 - optional: the app loads numba to play then
         print(f"note: the live mixer was not compiled ahead of time ({exc}); "
               "the app will load numba to play")

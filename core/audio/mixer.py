@@ -392,10 +392,10 @@ def load_kernel_in_background(bank: VoiceBank) -> None:
     Called when the live stream is first started, not before: an app that is not
     playing never holds numba."""
     global _kernel_loading
-    from core.audio import aot
+    from core import aot
 
-    if aot.kernel() is not None:
-        return  # built ahead of time: no numba to load (core/audio/aot.py)
+    if aot.kernel("mix_block") is not None:
+        return  # built ahead of time: no numba to load (core/aot.py)
     with _KERNEL_LOCK:
         if _kernel_loading:
             return
@@ -420,7 +420,7 @@ class Mixer:
 
     ``engine``: "numba" (the compiled kernel, for the live stream), "numpy" (the same
     samples bit for bit without loading numba, for files: see ``core.audio.npmix``) or
-    "auto" (the kernel compiled ahead of time, ``core.audio.aot``, when it was built; else
+    "auto" (the kernel compiled ahead of time, ``core.aot``, when it was built; else
     numpy until ``load_kernel_in_background`` has the kernel ready, then numba: all give
     the same samples and share the voice state, so the switch is seamless)."""
 
@@ -457,9 +457,9 @@ class Mixer:
         offs, lens, data = self.bank.packed()
         st = self.state
         if self.engine == "auto":
-            from core.audio import aot
+            from core import aot
 
-            compiled = aot.kernel()
+            compiled = aot.kernel("mix_block")
             if compiled is not None and out.flags.c_contiguous and out.dtype == np.float32:
                 return int(compiled(
                     out, int(start), events.onset, events.sound, events.gain_l,

@@ -311,7 +311,7 @@ def test_set_song_drops_a_loop_on_a_block_that_is_gone(rock, default_kit):
 
 
 def test_an_idle_transport_holds_no_numba_and_plays_the_same_samples(tmp_path):
-    """Where the kernel was not built ahead of time (core/audio/aot.py), the live mixer
+    """Where the kernel was not built ahead of time (core/aot.py), the live mixer
     starts on numpy and switches to numba's kernel once it has loaded in the background,
     at the first play; the samples are the kernel's either way (docs/decisions/0013)."""
     import subprocess
@@ -323,8 +323,9 @@ def test_an_idle_transport_holds_no_numba_and_plays_the_same_samples(tmp_path):
         "import sys, numpy as np\n"
         "from core.song.files import load_song\n"
         "from core.transport import Transport\n"
-        "from core.audio import mixer as M, aot\n"
-        "aot._loaded[:] = [None]\n"  # as in a checkout where it could not be built
+        "from core.audio import mixer as M\n"
+        "from core import aot\n"
+        "aot._loaded['mix_block'] = None\n"  # as in a checkout where it could not be built
         f"song, kit = load_song({str(root / 'songs' / 'rock-beat.toml')!r})\n"
         "t = Transport.for_song(kit, song, output=False)\n"
         "assert 'numba' not in sys.modules, 'numba loaded before playing'\n"

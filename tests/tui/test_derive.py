@@ -85,12 +85,11 @@ async def test_edits_in_a_burst_copy_the_document_once(rock, monkeypatch):
 
 def test_without_a_child_process_the_deriver_builds_here(rock, monkeypatch):
     """A worker that cannot start (no interpreter to run): the sticking still comes."""
-    from core.motion.worker import MotionWorker
-    from tui.derive import Deriver, Job
-
     from contextlib import contextmanager
 
     from core.lazyjit import NeedsNumba
+    from core.motion.worker import MotionWorker
+    from tui.derive import Deriver, Job
 
     @contextmanager
     def needs_numba():  # as a first start's IK would: here it is numba or the child

@@ -51,16 +51,19 @@ def encode(image: np.ndarray) -> str:
 
 
 def _bands(idx: np.ndarray) -> str:
-    if not lazyjit.loaded():  # the same bytes without numba (sixel_np)
+    from core import aot
+
+    compiled = aot.kernel("sixel_bands")  # built ahead of time: no numba (core/aot.py)
+    if compiled is None and not lazyjit.loaded():  # the same bytes without numba (sixel_np)
         return sixel_np.encode_bands(idx)
-    return _bands_compiled(idx)
+    return _bands_compiled(idx, compiled or _encode_bands)
 
 
-def _bands_compiled(idx: np.ndarray) -> str:
+def _bands_compiled(idx: np.ndarray, kernel=None) -> str:
     h, w = idx.shape
     bands = (h + 5) // 6
     buf = np.empty(bands * (2 + 256 * (w + 6)) if w * h else 1, dtype=np.uint8)
-    n = _encode_bands(np.ascontiguousarray(idx), buf)
+    n = (kernel or _encode_bands)(np.ascontiguousarray(idx, dtype=np.uint8), buf)
     return buf[:n].tobytes().decode("ascii")
 
 
