@@ -11,7 +11,7 @@ run: setup
 	$(VENV)/bin/drumtutor
 
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=25
 
 slow-test: setup
 	$(PY) -m pytest -q -m slow -o addopts="-p no:cacheprovider"
