@@ -68,6 +68,21 @@ def bench_kernel() -> None:
           f"numpy mixer (files): {np_s * 1000:.0f} ms = {audio_s / np_s:.0f}x real time")
 
 
+def block_costs_ms(bank, engine: str, ev, block: int, seconds: float) -> np.ndarray:
+    """Milliseconds each ``block``-frame call of the live mixer took over ``seconds``."""
+    m = Mixer(bank, engine=engine)
+    if engine == "numba":
+        m.warm()
+    buf = np.zeros((block, 2), np.float32)
+    e, costs = 0, []
+    for a in range(0, int(44100 * seconds), block):
+        buf[:] = 0
+        t0 = time.perf_counter()
+        e = m.mix_into(buf, a, ev, e)
+        costs.append(time.perf_counter() - t0)
+    return np.array(costs) * 1000
+
+
 def bench_live_block(buffer_ms: float = 30.0, seconds: float = 20.0) -> None:
     """Each engine's cost per block of the live stream (the device's 30 ms buffer), on the
     dense 32-voice song, against the block's duration: the numpy mixer must keep up
@@ -78,17 +93,7 @@ def bench_live_block(buffer_ms: float = 30.0, seconds: float = 20.0) -> None:
     ev, _, _ = render_events(bank, Score.from_song(kit, song))
     block = int(44100 * buffer_ms / 1000)
     for engine in ("numpy", "numba"):
-        m = Mixer(bank, engine=engine)
-        if engine == "numba":
-            m.warm()
-        buf = np.zeros((block, 2), np.float32)
-        e, costs = 0, []
-        for a in range(0, int(44100 * seconds), block):
-            buf[:] = 0
-            t0 = time.perf_counter()
-            e = m.mix_into(buf, a, ev, e)
-            costs.append(time.perf_counter() - t0)
-        c = np.array(costs) * 1000
+        c = block_costs_ms(bank, engine, ev, block, seconds)
         print(f"live stream, {engine} engine, {block}-frame blocks ({buffer_ms:g} ms), dense "
               f"song: median {np.median(c):.2f} ms, 99th percentile {np.percentile(c, 99):.2f} "
               f"ms, worst {c.max():.2f} ms (load average {os.getloadavg()[0]:.1f})")
@@ -122,17 +127,8 @@ def bench_live_contended(buffer_ms: float = 30.0, seconds: float = 10.0) -> None
     t.start()
     try:
         for engine in engines:
-            m = Mixer(bank, engine="auto" if engine == "ahead of time" else engine)
-            if engine == "numba":
-                m.warm()
-            buf = np.zeros((block, 2), np.float32)
-            e, costs = 0, []
-            for a in range(0, int(44100 * seconds), block):
-                buf[:] = 0
-                t0 = time.perf_counter()
-                e = m.mix_into(buf, a, ev, e)
-                costs.append(time.perf_counter() - t0)
-            c = np.array(costs) * 1000
+            c = block_costs_ms(bank, "auto" if engine == "ahead of time" else engine, ev,
+                               block, seconds)
             print(f"live stream against a busy Python thread, {engine}: median "
                   f"{np.median(c):.2f} ms, 99th percentile {np.percentile(c, 99):.2f} ms, "
                   f"worst {c.max():.2f} ms; {int((c > buffer_ms).sum())} of {len(c)} blocks "

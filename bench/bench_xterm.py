@@ -24,6 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench_tui import wait_for  # the same polling, bounded
+
 ROOT = Path(__file__).resolve().parents[1]
 APP = ROOT / ".venv" / "bin" / "drumtutor"
 SONG = ROOT / "songs" / "rock-beat.toml"
@@ -37,17 +39,6 @@ def grab(display: str, box: tuple[int, int, int, int]) -> bytes:
     from PIL import ImageGrab
 
     return ImageGrab.grab(bbox=box, xdisplay=display).tobytes()
-
-
-def wait_for(pred, timeout: float, step: float = 0.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        got = pred()
-        if got:
-            return got
-        if step:
-            time.sleep(step)
-    return None
 
 
 def xdotool(display: str, *args: str) -> str:

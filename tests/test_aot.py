@@ -14,7 +14,7 @@ import pytest
 from core import aot
 from core.audio.mixer import Mixer
 from core.render.encode import sixel, sixel_np
-from tests.audio.test_npmix import ROOT, busy_bank
+from tests.audio.test_npmix import ROOT, busy_bank, mixed_in_blocks
 
 needs_compiler = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
                                     reason="no C compiler: the kernel cannot be built here")
@@ -32,15 +32,9 @@ def test_the_kernel_built_ahead_of_time_mixes_the_same_samples(tmp_path, monkeyp
         ev = b.events(strokes)
         want = Mixer(b, engine="numpy").render(ev)
         assert np.array_equal(Mixer(b, engine="auto").render(ev), want)
-        m = Mixer(b, engine="auto")  # block by block, irregular blocks, the state carried
-        out = np.zeros_like(want)
-        rng = np.random.default_rng(seed)
-        a = e = 0
-        while a < len(out):
-            n = int(rng.integers(1, 3000))
-            e = m.mix_into(out[a:a + n], a, ev, e)
-            a += n
-        assert np.array_equal(out, want)
+        # block by block, irregular blocks, the state carried
+        assert np.array_equal(mixed_in_blocks(Mixer(b, engine="auto"), ev, len(want), seed),
+                              want)
     rng = np.random.default_rng(5)
     frames = [(rng.integers(0, 256, (h, w)) % k).astype(np.uint8)  # at most 255 colours
               for h, w, k in ((1, 1, 255), (7, 13, 3), (60, 97, 255), (361, 640, 40))]

@@ -44,6 +44,18 @@ def busy_bank(seed: int = 3) -> tuple[VoiceBank, list]:
     return b, strokes
 
 
+def mixed_in_blocks(m: Mixer, ev, frames: int, seed: int) -> np.ndarray:
+    """``frames`` samples mixed by ``m`` in random blocks of 1-2999 frames."""
+    out = np.zeros((frames, 2), np.float32)
+    rng = np.random.default_rng(seed)
+    a = e = 0
+    while a < len(out):
+        n = int(rng.integers(1, 3000))
+        e = m.mix_into(out[a:a + n], a, ev, e)
+        a += n
+    return out
+
+
 @pytest.mark.parametrize("seed", [3, 11])
 def test_numpy_mixer_equals_the_kernel_bit_for_bit(seed):
     b, strokes = busy_bank(seed)
@@ -53,15 +65,7 @@ def test_numpy_mixer_equals_the_kernel_bit_for_bit(seed):
     assert slow.dtype == np.float32 and np.abs(fast).max() > 0.1
     assert np.array_equal(fast, slow)
     # Block by block, irregular blocks, the state carried over.
-    m = Mixer(b, engine="numpy")
-    out = np.zeros_like(fast)
-    rng = np.random.default_rng(seed)
-    a = e = 0
-    while a < len(out):
-        n = int(rng.integers(1, 3000))
-        e = m.mix_into(out[a:a + n], a, ev, e)
-        a += n
-    assert np.array_equal(out, fast)
+    assert np.array_equal(mixed_in_blocks(Mixer(b, engine="numpy"), ev, len(fast), seed), fast)
 
 
 def test_numpy_mixer_choke_and_state():
