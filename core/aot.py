@@ -45,6 +45,7 @@ SOURCES = ("audio/kernel.py", "audio/voices.py", "render/encode/sixel.py")
 
 _lock = threading.Lock()
 _loaded: dict = {}  # name -> compiled function or None, once looked for
+_UNSEEN = object()
 
 
 def module_name() -> str:
@@ -72,6 +73,9 @@ def load(path: Path) -> dict:
 def kernel(name: str):
     """The compiled kernel ``name`` (a key of ``KERNELS``), or None when the module was
     not built for this source."""
+    found_before = _loaded.get(name, _UNSEEN)  # the hot path (every audio block): no lock
+    if found_before is not _UNSEEN:
+        return found_before
     with _lock:
         if name not in _loaded:
             found: dict = {}

@@ -109,25 +109,21 @@ class Deriver:
         """``planned_strokes`` or the (cached) performance for the job: in this process
         when that needs no numba or there is no worker, else in the worker's child."""
         from core.lazyjit import NeedsNumba, without_numba
-        from core.motion import cached
-        from core.motion.plan import planned_strokes
+        from core.motion.worker import WorkerUnavailable, build
 
-        build = planned_strokes if kind == "sticking" else cached.performance
         if self.worker is None:
-            return build(job.kit, job.song, figure=self.figure)
+            return build(kind, job.kit, job.song, self.figure)
         try:
             with without_numba():
-                return build(job.kit, job.song, figure=self.figure)
+                return build(kind, job.kit, job.song, self.figure)
         except NeedsNumba:
-            from core.motion.worker import WorkerUnavailable
-
             ask = self.worker.sticking if kind == "sticking" else self.worker.performance
             try:
                 return ask(job.kit, job.song)
             except WorkerUnavailable:
                 if self._stopping():
                     raise
-                return build(job.kit, job.song, figure=self.figure)  # no child: here then
+                return build(kind, job.kit, job.song, self.figure)  # no child: here then
 
     def _run(self) -> None:
         while (job := self._next()) is not None:

@@ -77,20 +77,23 @@ def _refs(kit, song, figure) -> dict:
     return cached._refs(kit, song, cached._figure(figure))
 
 
+def build(kind: str, kit, song, figure):
+    """What a request of ``kind`` asks for, built in this process: "sticking" (the
+    reach-aware plan) or "performance" (read back from the disk cache when it is there)."""
+    from core.motion import cached
+    from core.motion.plan import planned_strokes
+
+    if kind == "sticking":
+        return planned_strokes(kit, song, figure=figure)
+    if kind == "performance":
+        return cached.performance(kit, song, figure=figure)
+    raise ValueError(f"unknown request {kind!r}")
+
+
 # ---- the child ---------------------------------------------------------------------------
 def _answer(request) -> tuple[str, bytes | str]:
     kind, kit, song, figure = request
-    if kind == "sticking":
-        from core.motion.plan import planned_strokes
-
-        value = planned_strokes(kit, song, figure=figure)
-    elif kind == "performance":
-        from core.motion import cached
-
-        value = cached.performance(kit, song, figure=figure)
-    else:
-        return "error", f"unknown request {kind!r}"
-    return "ok", diskcache.dumps(value, _refs(kit, song, figure))
+    return "ok", diskcache.dumps(build(kind, kit, song, figure), _refs(kit, song, figure))
 
 
 def main(idle_s: float = IDLE_S) -> None:
