@@ -24,6 +24,8 @@ lint: setup
 	$(VENV)/bin/ruff check core tui tests bench scripts
 
 setup: system-deps $(STAMP)
+	@# the kernels compiled ahead of time again after one of their sources changed (core/aot.py)
+	@$(PY) scripts/precompile.py --if-stale
 
 system-deps:
 	@sh scripts/ensure-system-deps.sh

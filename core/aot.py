@@ -1,19 +1,27 @@
-"""The kernels a live app runs, compiled ahead of time into one small extension module
-that needs no numba when it runs: the live stream's mixer and the sixel band encoder.
+"""The kernels the app and its IK run, compiled ahead of time into one small extension
+module that needs no numba when it runs: the live stream's mixer, the sixel band encoder,
+and the IK solver with the forward kinematics and collision kernels that building a
+drummer's performance calls.
 
-Both must be compiled code. numpy's mixer is exact but makes hundreds of calls a block,
+They must be compiled code. numpy's mixer is exact but makes hundreds of calls a block,
 and while the UI thread is busy each waits for the GIL (a dense 32-voice song against a
 busy Python thread: numpy 251 ms median per 30 ms block, a compiled kernel 0.2 ms); the
-sixel encoder's numpy twin takes ~20 ms a busy 640x360 frame against ~3 ms, at ~13 frames
-a second while playing. Loading numba for them costs ~100 MiB for as long as the app runs
+sixel encoder's numpy twin takes ~20 ms a busy 640x360 frame against ~3 ms; the IK solver
+has no numpy twin at all. Loading numba for them costs ~100 MiB for as long as a process
+runs and, with its cache empty, ~30 s of compiling the IK before the first drummer
 (docs/decisions/0013). numba's ``pycc`` compiles the same Python functions, with fixed
-argument types, into an ordinary extension module (+0.2 MiB when imported); ``make setup``
-builds it (``scripts/precompile.py``), a C compiler being needed then only.
+argument types, into an ordinary extension module; ``make setup`` builds it
+(``scripts/precompile.py``), a C compiler being needed then only.
 
 The module's name carries a hash of the kernels' sources, the signatures, numpy's and
 Python's versions: a kernel edited after the build, or a module built for another numpy,
 is never imported (the callers then use numba, or numpy, as before). Its results are the
 numba kernels' and the numpy twins', bit for bit (tests/test_aot.py).
+
+A compiled function trusts its arguments' types (a float32 array where it expects float64
+is read as garbage, or crashes the process), so each is called through ``Checked``: the
+arguments are compared with the declared signature first, and a call that does not match
+goes to the numba kernel instead, with a warning.
 """
 from __future__ import annotations
 
@@ -32,16 +40,101 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent  # core/: the module is built here
 PREFIX = "_aot_"
-# name -> (module, function, argument types as the callers pass them: C-contiguous arrays)
+# name -> (module, function, argument types as the callers pass them: C-contiguous arrays).
+# Each is the one signature numba compiles for these callers (scripts/precompile.py's
+# workload); tests/test_aot.py runs the app's work through them with numba forbidden.
+_J3 = "f8[:,::1]"  # (J, 3) angles, offsets, limits; (3, 3) rotations
 KERNELS = {
     "mix_block": ("core.audio.kernel", "mix_block",
                   ("i8(f4[:,::1], i8, i8[::1], i4[::1], f4[::1], f4[::1], i4[::1], i4[::1], i8, "
                    "i8[::1], i8[::1], f4[:,::1], i1[::1], i4[::1], i8[::1], i8[::1], i4[::1], "
                    "i8[::1], f8[::1], f4[::1], f4[::1], i8[::1], i8, i8, i8)")),
     "sixel_bands": ("core.render.encode.sixel", "_encode_bands", "i8(u1[:,::1], u1[::1])"),
+    "solve_frames": ("core.ik.solver", "_solve_frames",
+                     (f"i8(i8, i4[::1], {_J3}, {_J3}, {_J3}, {_J3}, {_J3}, f8[::1], i4[:,::1], "
+                      f"i4[::1], {_J3}, {_J3}, f8[::1], f8[::1], f8[:,:,::1], f8[:,:,::1], "
+                      f"{_J3}, {_J3}, i4[::1], b1, f8, f8, i8, b1, f8, f8, i8, i8, "
+                      "f8[:,:,::1], f8[:,:,::1])")),
+    "fk_all": ("core.ik.fk", "fk_all",
+               f"void(i4[::1], {_J3}, {_J3}, {_J3}, f8[::1], {_J3}, f8[:,:,::1])"),
+    "fk_many": ("core.motion.collide", "_fk_many",
+                (f"void(i4[::1], {_J3}, f8[:,:,::1], {_J3}, f8[::1], f8[:,:,::1], "
+                 "f8[:,:,:,::1])")),
+    "body_ends": ("core.motion.collide", "_body_ends",
+                  (f"void(i4[::1], {_J3}, f8[:,:,::1], {_J3}, f8[::1], i4[:,::1], "
+                   "f8[:,:,::1], f8[:,:,::1], f8[:,:,::1])")),
+    "group_max": ("core.motion.collide", "_group_max",
+                  "void(f4[:,::1], i8[::1], i8[::1], f4[:,::1], i8[:,::1])"),
+    "penetrations": ("core.motion.collide", "_penetrations",
+                     ("void(f8[:,:,::1], f8[:,:,::1], f8[::1], i4[::1], i4[:,::1], i1[::1], "
+                      "i1[::1], f8[:,::1], f8[:,::1], f8[::1], f8[::1], i4[::1], f8[:,::1], "
+                      "f8[:,::1], i4[:,::1], f8[:,::1], f4[:,::1])")),
 }
 # The files whose text the kernels are made of (their helpers, the voice-state layout).
-SOURCES = ("audio/kernel.py", "audio/voices.py", "render/encode/sixel.py")
+SOURCES = ("audio/kernel.py", "audio/voices.py", "render/encode/sixel.py", "ik/solver.py",
+           "ik/ccd.py", "ik/dls.py", "ik/chainops.py", "ik/fk.py", "motion/collide.py")
+
+_DTYPES = {"f4": np.float32, "f8": np.float64, "i1": np.int8, "i4": np.int32,
+           "i8": np.int64, "u1": np.uint8, "b1": np.bool_}
+_SCALARS = {"i8": (int, np.integer), "f8": (float, int, np.floating, np.integer),
+            "b1": (bool, np.bool_)}
+
+
+def _arguments(signature: str) -> list[tuple[str, int]]:
+    """``"i8(f4[:,::1], i8)"`` -> [("f4", 2), ("i8", 0)]: each argument's type code and
+    its number of dimensions (0 for a scalar)."""
+    inner = signature[signature.index("(") + 1:signature.rindex(")")]
+    args, depth, start = [], 0, 0
+    for i, ch in enumerate(inner + ","):
+        if ch == "[":
+            depth += 1
+        elif ch == "]":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            text = inner[start:i].strip()
+            code, _, dims = text.partition("[")
+            args.append((code, dims.count(":") - 1 if dims else 0))
+            start = i + 1
+    return args
+
+
+class Checked:
+    """A compiled kernel called only with the argument types it was compiled for: any
+    other call goes to the numba kernel of the same source (warned once)."""
+
+    def __init__(self, name: str, compiled) -> None:
+        self.name = name
+        self.compiled = compiled
+        self._args = [(_DTYPES[code], nd) if nd else (None, _SCALARS[code])
+                      for code, nd in _arguments(KERNELS[name][2])]
+        self._warned = False
+
+    def mismatch(self, args: tuple) -> str | None:
+        """Why ``args`` cannot go to the compiled kernel; None when they can."""
+        if len(args) != len(self._args):
+            return f"{len(args)} arguments, not {len(self._args)}"
+        for i, (a, (dtype, want)) in enumerate(zip(args, self._args)):
+            if dtype is None:
+                if not isinstance(a, want) or (isinstance(a, bool) and want[0] is not bool):
+                    return f"argument {i} is {type(a).__name__}"
+            elif not (type(a) is np.ndarray and a.dtype == dtype and a.ndim == want
+                      and a.flags.c_contiguous):
+                what = (f"{a.dtype}[{a.ndim}d{'' if a.flags.c_contiguous else ', strided'}]"
+                        if isinstance(a, np.ndarray) else type(a).__name__)
+                return f"argument {i} is {what}, not {np.dtype(dtype)}[{want}d]"
+        return None
+
+    def __call__(self, *args):
+        why = self.mismatch(args)
+        if why is None:
+            return self.compiled(*args)
+        if not self._warned:
+            self._warned = True
+            warnings.warn(f"core.aot: {self.name} called with {why}; using numba instead",
+                          RuntimeWarning, stacklevel=2)
+        module, func, _ = KERNELS[self.name]
+        return getattr(importlib.import_module(module), func)(*args)
+
 
 _lock = threading.Lock()
 _loaded: dict = {}  # name -> compiled function or None, once looked for
@@ -67,12 +160,12 @@ def load(path: Path) -> dict:
         raise ImportError(f"not an extension module: {path}")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return {k: getattr(mod, k) for k in KERNELS}
+    return {k: Checked(k, getattr(mod, k)) for k in KERNELS}
 
 
 def kernel(name: str):
-    """The compiled kernel ``name`` (a key of ``KERNELS``), or None when the module was
-    not built for this source."""
+    """The compiled kernel ``name`` (a key of ``KERNELS``, a ``Checked``), or None when
+    the module was not built for this source."""
     found_before = _loaded.get(name, _UNSEEN)  # the hot path (every audio block): no lock
     if found_before is not _UNSEEN:
         return found_before
@@ -113,10 +206,15 @@ def build(folder: Path | None = None) -> Path:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             cc.compile()
-        built = next(Path(tmp).glob(name + ".*"))
-        target = folder / built.name
-        for old in folder.glob(PREFIX + "*"):
-            if old.name != target.name:
-                old.unlink()
-        shutil.move(str(built), target)  # a rename within the folder: atomic
+        return install(next(Path(tmp).glob(name + ".*")), folder)
+
+
+def install(built: Path, folder: Path) -> Path:
+    """Move the module ``built`` into ``folder`` (a rename: whoever imports it meanwhile
+    finds the old file or the new one), then remove the modules built for other sources."""
+    target = folder / built.name
+    shutil.move(str(built), target)
+    for old in folder.glob(PREFIX + "*"):
+        if old.name != target.name:
+            old.unlink()
     return target

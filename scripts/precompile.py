@@ -4,6 +4,11 @@ its cache, ``__pycache__`` beside the modules or ``$NUMBA_CACHE_DIR``), as pip c
 package's ``.pyc`` files when it installs it. Nothing of the user's is read or written:
 the shipped kit and demo song, the performance cache off.
 
+Then the kernels the app runs are compiled once more, ahead of time, into an extension
+module that needs no numba at all (core/aot.py); ``--if-stale`` does only that, and only
+when the module is missing or was built for other kernel sources (``make setup`` runs it
+every time, so an edited kernel is compiled again).
+
 Run by hand: ``.venv/bin/python scripts/precompile.py``. Prints the time it took."""
 from __future__ import annotations
 
@@ -17,6 +22,10 @@ os.environ["DRUMTUTOR_CACHE"] = "off"  # solve the drummer: the IK kernels compi
 
 
 def main() -> int:
+    if sys.argv[1:] == ["--if-stale"]:  # make setup, every time: only a stale module
+        from core import aot
+
+        return 0 if aot.kernel("mix_block") is not None else build_ahead_of_time()
     import numpy as np
 
     from core import lazyjit, paths
@@ -35,20 +44,26 @@ def main() -> int:
     sixel.encode(np.zeros((12, 16, 3), np.uint8))
     Mixer(VoiceBank.from_kit(kit, song), engine="numba").warm()
     print(f"numba's kernels compiled (or found in its cache) in {time.monotonic() - t0:.1f} s")
-    # The live stream's mixer and the sixel encoder as an extension module of their own:
-    # the app plays and draws without loading numba (core/aot.py). Needs a C compiler;
-    # without one the app loads numba to play.
+    from core import aot
+
+    return 0 if aot.kernel("mix_block") is not None else build_ahead_of_time()
+
+
+def build_ahead_of_time() -> int:
+    """The live mixer, the sixel encoder and the IK as an extension module of their own:
+    the app plays, draws and builds drummers without loading numba (core/aot.py). Needs a
+    C compiler; without one numba's kernels (compiled above) are used."""
+    from core import aot
+
     t0 = time.monotonic()
     try:
-        from core import aot
-
-        if aot.kernel("mix_block") is None:
-            aot.build()
-        print(f"the live mixer and sixel encoder compiled ahead of time in "
-              f"{time.monotonic() - t0:.1f} s")
-    except Exception as exc:  # noqa: BLE001 - optional: the app loads numba to play then
-        print(f"note: the live mixer was not compiled ahead of time ({exc}); "
-              "the app will load numba to play")
+        aot.build()
+    except Exception as exc:  # noqa: BLE001 - optional: numba's kernels are used then
+        print(f"note: the kernels were not compiled ahead of time ({exc}); "
+              "numba's will be used (more memory, and a first drummer waits for them)")
+        return 0
+    print(f"the live mixer, the sixel encoder and the IK compiled ahead of time in "
+          f"{time.monotonic() - t0:.1f} s")
     return 0
 
 

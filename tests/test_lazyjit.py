@@ -33,9 +33,13 @@ def test_kernels_load_numba_at_the_first_call_and_call_each_other():
 
 
 def test_the_audio_kernel_imported_after_the_ik_compiles():
-    """The app's cold start: the IK loads numba first, the mixing kernel's module later."""
+    """A cold start without the kernels compiled ahead of time: the IK loads numba first,
+    the mixing kernel's module later."""
     code = (
         "import sys, numpy as np\n"
+        "from core import aot\n"
+        "aot._loaded.update(dict.fromkeys(aot.KERNELS))\n"  # as if never built
+
         "from core.song.files import load_song\n"
         "from core.motion.plan import reach_table\n"
         f"song, kit = load_song({str(ROOT / 'songs' / 'rock-beat.toml')!r})\n"

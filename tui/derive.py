@@ -8,10 +8,11 @@ A request may be a function that makes the job: it is called here, on the worker
 once the burst is over, so the copy of the song and kit a job needs is made once a burst
 and off the UI thread, not once a key on it.
 
-With a ``MotionWorker`` (the app's case) each part is first tried here without numba: a
-performance or reach table already in the disk cache needs none. What needs the IK (a new
-kit or song) is built in the worker's child process instead, so the app never loads
-numba's ~100 MiB, and the IK's CPU does not compete with the UI thread for the GIL.
+With a ``MotionWorker`` (the app's case) each part is first tried here without numba and
+without solving the IK: a performance or reach table already in the disk cache needs
+neither. What needs the IK (a new kit or song) is built in the worker's child process
+instead, so the IK's seconds of CPU do not compete with the UI thread for the GIL, and the
+app never loads numba's ~100 MiB when the kernels were not compiled ahead of time.
 """
 from __future__ import annotations
 
@@ -108,15 +109,16 @@ class Deriver:
     def _here_or_in_worker(self, kind: str, job: Job):
         """``planned_strokes`` or the (cached) performance for the job: in this process
         when that needs no numba or there is no worker, else in the worker's child."""
+        from core.ik.solver import IKNotHere, without_ik
         from core.lazyjit import NeedsNumba, without_numba
         from core.motion.worker import WorkerUnavailable, build
 
         if self.worker is None:
             return build(kind, job.kit, job.song, self.figure)
         try:
-            with without_numba():
+            with without_numba(), without_ik():
                 return build(kind, job.kit, job.song, self.figure)
-        except NeedsNumba:
+        except (NeedsNumba, IKNotHere):
             ask = self.worker.sticking if kind == "sticking" else self.worker.performance
             try:
                 return ask(job.kit, job.song)

@@ -11,11 +11,14 @@ into the limb.  With ``from_rest=False`` it starts from the pose it is given (wa
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 
+from core import aot
 from core.ik.ccd import ccd_chain
 from core.ik.dls import dls_chain
 from core.ik.fk import joint_world
@@ -366,7 +369,7 @@ def _run(skel: Skeleton, pk: _Packed, targets: np.ndarray, goals: np.ndarray, st
     nf, nt = targets.shape[0], targets.shape[1]
     out = np.empty((nf, len(skel), 3))
     info = np.empty((nf, nt, 3))
-    status = _solve_frames(
+    status = _solver()(
         METHODS[method], skel.parent, skel.offset, skel.llimit, skel.ulimit, skel.stiffness,
         r.rotation, r.position, pk.chains, pk.chain_len, pk.eff_off, pk.axis_local, pk.pos_w,
         pk.ori_w, np.ascontiguousarray(targets, np.float64),
@@ -378,6 +381,34 @@ def _run(skel: Skeleton, pk: _Packed, targets: np.ndarray, goals: np.ndarray, st
     )
     _check(status)
     return out, info
+
+
+class IKNotHere(RuntimeError):
+    """The IK was asked for inside ``without_ik()``."""
+
+
+_THREAD = threading.local()
+
+
+@contextmanager
+def without_ik():
+    """On this thread, while inside: solving raises ``IKNotHere``. The app reads what is
+    cached that way on its derive thread and hands what needs solving to its IK child
+    (core.motion.worker): seconds of solving here would hold the GIL the UI runs on."""
+    before = getattr(_THREAD, "refuse", False)
+    _THREAD.refuse = True
+    try:
+        yield
+    finally:
+        _THREAD.refuse = before
+
+
+def _solver():
+    """The solver kernel compiled ahead of time when it was built (no numba to load or
+    compile: core/aot.py), else numba's."""
+    if getattr(_THREAD, "refuse", False):
+        raise IKNotHere("the IK is not solved on this thread")
+    return aot.kernel("solve_frames") or _solve_frames
 
 
 _NO_RESET = np.zeros(0, np.int32)
@@ -609,7 +640,7 @@ class FrameSolver:
         tol, tol_ang, max_iter, base_first = self._settings
         # Finite checks, direction normalising and the reset to rest happen in the kernel:
         # this call is made every frame, and numpy's small-array calls cost microseconds.
-        _check(_solve_frames(
+        _check(_solver()(
             self._method, sk.parent, sk.offset, sk.llimit, sk.ulimit, sk.stiffness,
             self.root.rotation, self.root.position, pk.chains, pk.chain_len, pk.eff_off,
             pk.axis_local, pk.pos_w, pk.ori_w, self._tg, self._dr, st, self._rest,

@@ -25,6 +25,7 @@ import numpy as np
 from core.kit.model import Kit
 from core.motion.rig import SHOULDER_TO_TIP_CONTACT, SIDE_PREFIX, DrummerRig
 from core.timeline import Stroke
+from core.vec3 import cross
 
 TIP_ANGLE = (8.0, 28.0)  # degrees between stick and head for tip strokes (SPEC: 5..30)
 # Edge strokes come from above too (docs/decisions/0009): on a cymbal the shaft crosses
@@ -89,7 +90,7 @@ class Contact:
 
 def _rotate(v: np.ndarray, axis: np.ndarray, ang: float) -> np.ndarray:
     axis = axis / np.linalg.norm(axis)
-    return (v * math.cos(ang) + np.cross(axis, v) * math.sin(ang)
+    return (v * math.cos(ang) + cross(axis, v) * math.sin(ang)
             + axis * float(axis @ v) * (1 - math.cos(ang)))
 
 
@@ -164,7 +165,7 @@ class ArmPlanner:
             return
         # Cymbal edge: the shaft meets the edge with the stick running from the tangent to
         # straight out, the tip beyond the edge; the hand is where it is for the bow.
-        tangent = np.cross(n, radial)
+        tangent = cross(n, radial)
         if float(tangent @ (p - self.shoulder(side))) < 0:
             tangent = -tangent
         lo, hi = SHOULDER_ANGLE
@@ -386,7 +387,7 @@ class ArmPlanner:
             return self._keys[key]
         contact, _, _ = self.impact(side, hid)
         d = contact.direction
-        side_axis = np.cross(d, contact.normal)
+        side_axis = cross(d, contact.normal)
         if np.linalg.norm(side_axis) < 1e-6:
             side_axis = np.array([1.0, 0.0, 0.0])
         d_up = _rotate(d, side_axis, cq)
@@ -415,7 +416,7 @@ class ArmPlanner:
         deep = float(self.depth(side, self._full(side, ang)[None])[0])
         if deep <= PATH_FREE:
             return ang
-        side_axis = np.cross(d, [0.0, 1.0, 0.0])
+        side_axis = cross(d, [0.0, 1.0, 0.0])
         if np.linalg.norm(side_axis) < 1e-6:
             side_axis = np.array([1.0, 0.0, 0.0])
         tries = []

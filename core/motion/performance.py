@@ -16,7 +16,7 @@ from core.motion.collide import forward_many
 from core.motion.head import HEAD_CLOCK, head_angles
 from core.motion.legs import build_foot_track
 from core.motion.pedals import pedal_transforms
-from core.motion.plan import planned_strokes
+from core.motion.plan import planned_strokes, reach_table
 from core.motion.pose import HIHAT_TOP, ScenePose
 from core.motion.rig import SIDE_PREFIX, DrummerRig, euler_matrix, hihat_foot, pedal_parts
 from core.motion.torso import TorsoTrack, plan_torso, resolve_arms, runs, scaled
@@ -59,9 +59,15 @@ class Performance:
               figure=None) -> Performance:
         """``figure``: which humanoid plays (core.motion.figure; None: the default)."""
         tempo = float(tempo or song.tempo)
+        own_rig = rig is not None
         rig = rig or DrummerRig.for_kit(kit, figure)
         ap = ArmPlanner(rig, kit)
-        ss = planned_strokes(kit, song, tempo, block, loops, planner, reach=ap.reach())
+        # The reach table the sticking was planned with (kept in memory and on disk by the
+        # kit's geometry), so the impacts of hitpoints the song never strikes are not solved
+        # again; made with this planner when it is not there. A rig of the caller's own
+        # has a reach of its own.
+        reach = ap.reach() if own_rig else reach_table(kit, figure, planner=ap)
+        ss = planned_strokes(kit, song, tempo, block, loops, planner, reach=reach)
         length = length_seconds(song, tempo, block, loops)
         # the longest bar, each block by its meter and tempo (written as before: same bits)
         tempos = played_tempos(song, tempo)

@@ -102,11 +102,13 @@ def kit_geometry_key(kit: Kit) -> tuple:
     return (tuple(np.round(kit.throne_position, 4)), round(kit.throne_height, 4), parts, hits)
 
 
-def reach_table(kit: Kit, figure=None) -> dict[tuple[str, str], bool]:
+def reach_table(kit: Kit, figure=None, planner=None) -> dict[tuple[str, str], bool]:
     """(hand, hitpoint) -> whether the drummer (``figure``, core.motion.figure; None: the
     default one) seated at ``kit`` reaches it, from its IK impact poses
     (``ArmPlanner.reach``, as the performance plans). Costs a drummer set-up and ~40 IK
-    solves for a kit geometry not seen before (a few tenths of a second), nothing after."""
+    solves for a kit geometry not seen before (a few tenths of a second), nothing after.
+    ``planner``: an ``ArmPlanner`` of this figure seated at this kit, to solve with when
+    the table is not cached (its impacts are then kept for its own later use)."""
     # The figure is kept in the cached value, so its id is not reused while cached.
     key = (None if figure is None else id(figure), kit_geometry_key(kit))
     with _REACH_LOCK:
@@ -114,6 +116,8 @@ def reach_table(kit: Kit, figure=None) -> dict[tuple[str, str], bool]:
             _REACH_CACHE.move_to_end(key)
             return _REACH_CACHE[key][1]
     def compute():
+        if planner is not None:
+            return planner.reach()
         from core.motion.arms import ArmPlanner  # the IK: only when a plan needs it
         from core.motion.rig import DrummerRig
 

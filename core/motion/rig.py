@@ -14,6 +14,7 @@ from core.hanim import drummer as D
 from core.ik import Chain, FrameSolver, RootTransform, Skeleton
 from core.kit.model import Kit
 from core.motion.seating import fit_seat
+from core.vec3 import cross
 
 SIDES = ("RH", "LH")
 SIDE_PREFIX = {"RH": "r", "LH": "l", "RF": "r", "LF": "l"}
@@ -165,7 +166,7 @@ class DrummerRig:
         inward = -1.0 if side == "LH" else 1.0  # toward the body's midline (X is left)
         f = np.array([inward * 0.12, 0.25, 0.96])  # forearms up a little: over the snare's rim
         f /= np.linalg.norm(f)
-        across = np.cross([0.0, 1.0, 0.0], f) * inward  # horizontal, toward the midline
+        across = cross([0.0, 1.0, 0.0], f) * inward  # horizontal, toward the midline
         across /= np.linalg.norm(across)
         if across[0] * inward < 0:
             across = -across
@@ -206,11 +207,11 @@ class DrummerRig:
         g = self.geometry[side]
         d = direction / np.linalg.norm(direction)
         grip = tip - g.grip * d
-        e1 = np.cross(d, [0.0, 1.0, 0.0])
+        e1 = cross(d, [0.0, 1.0, 0.0])
         if np.linalg.norm(e1) < 1e-6:
-            e1 = np.cross(d, [1.0, 0.0, 0.0])
+            e1 = cross(d, [1.0, 0.0, 0.0])
         e1 /= np.linalg.norm(e1)
-        e2 = np.cross(d, e1)
+        e2 = cross(d, e1)
         al, be = _CONE
         f = (np.cos(al)[:, None] * d + np.sin(al)[:, None] * (np.cos(be)[:, None] * e1
                                                               + np.sin(be)[:, None] * e2))
@@ -259,7 +260,7 @@ class DrummerRig:
             max(-1.0, min(1.0, float(u0 @ f0))))
         flex = min(max(-bend, sk.llimit[je, 0]), sk.ulimit[je, 0])
         f0b = euler_matrix((flex, 0.0, 0.0)) @ f0
-        if np.linalg.norm(np.cross(u, f)) < 1e-3:  # straight arm: bend plane from the zero pose
+        if np.linalg.norm(cross(u, f)) < 1e-3:  # straight arm: bend plane from the zero pose
             f = f + 1e-2 * (f0b - u0 * float(f0b @ u0))
         world = _triad(u, f) @ _triad(u0, f0b).T
         par = int(sk.parent[js])
@@ -339,9 +340,9 @@ def _triad(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """An orthonormal frame (columns) from two directions: the first exactly, the second
     in the plane they span."""
     x = a / np.linalg.norm(a)
-    n = np.cross(a, b)
+    n = cross(a, b)
     n = n / max(np.linalg.norm(n), 1e-12)
-    return np.column_stack([x, n, np.cross(x, n)])
+    return np.column_stack([x, n, cross(x, n)])
 
 
 def _euler_of(m: np.ndarray) -> np.ndarray:

@@ -182,3 +182,25 @@ def test_bad_goals_raise(arm_limited):
         solve(arm_limited, Goal(ch, target=[0, 0, 0]), method="newton")
     with pytest.raises(ValueError):
         solve(arm_limited, Goal(ch, direction=[0, 0, 0], axis=[0, 0, 1]))
+
+
+def test_without_ik_refuses_to_solve_on_that_thread_only(arm_limited):
+    import threading
+
+    from core.ik.solver import FrameSolver, IKNotHere, without_ik
+
+    ch = arm_limited.chain("shoulder", "tip")
+    target = random_reachable(arm_limited, ch, 1, seed=4)[0]
+    want = solve(arm_limited, Goal(ch, target=target)).angles
+    got: list = []
+    with without_ik():
+        with pytest.raises(IKNotHere):
+            solve(arm_limited, Goal(ch, target=target))
+        with pytest.raises(IKNotHere):
+            FrameSolver(arm_limited, [ch]).solve(target[None])
+        t = threading.Thread(target=lambda: got.append(
+            solve(arm_limited, Goal(ch, target=target)).angles))
+        t.start()
+        t.join()
+    assert len(got) == 1 and np.array_equal(got[0], want)  # another thread solves meanwhile
+    assert np.array_equal(solve(arm_limited, Goal(ch, target=target)).angles, want)
