@@ -39,16 +39,19 @@ def _figure_key(figure) -> str | None:
         return None
 
 
-def _refs(kit: Kit, song: Song | None, figure) -> dict:
-    """What an entry refers to instead of holding: the caller's own objects."""
-    refs = {"kit": kit, "figure": figure, "humanoid": figure.humanoid, "skel": figure.skel}
+def refs(kit: Kit, song: Song | None, figure=None) -> dict:
+    """What an entry refers to instead of holding: the caller's own objects (the kit, its
+    parts and hit points, the song, the figure: None is the default drummer). The motion
+    worker names the same objects in its answers."""
+    figure = _figure(figure)
+    named = {"kit": kit, "figure": figure, "humanoid": figure.humanoid, "skel": figure.skel}
     if song is not None:
-        refs["song"] = song
+        named["song"] = song
     for n, part in enumerate(kit.parts()):
-        refs[f"part{n}"] = part
+        named[f"part{n}"] = part
         for m, hp in enumerate(part.hitpoints):
-            refs[f"part{n}.hit{m}"] = hp
-    return refs
+            named[f"part{n}.hit{m}"] = hp
+    return named
 
 
 def _figure(figure):
@@ -75,12 +78,12 @@ def performance(kit: Kit, song: Song, tempo: float | None = None, planner: str |
             key = None
     fig = _figure(figure)
     if key is not None:
-        perf = diskcache.load(PERFORMANCE, key, _refs(kit, song, fig))
+        perf = diskcache.load(PERFORMANCE, key, refs(kit, song, fig))
         if isinstance(perf, Performance):
             return perf
     perf = Performance.build(kit, song, tempo, planner, block, loops, figure=figure)
     if key is not None:
-        diskcache.store(PERFORMANCE, key, perf, _refs(kit, song, fig))
+        diskcache.store(PERFORMANCE, key, perf, refs(kit, song, fig))
     return perf
 
 

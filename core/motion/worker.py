@@ -74,7 +74,7 @@ def write_frame(fd: int, data: bytes) -> None:
 def _refs(kit, song, figure) -> dict:
     from core.motion import cached
 
-    return cached._refs(kit, song, cached._figure(figure))
+    return cached.refs(kit, song, figure)
 
 
 def build(kind: str, kit, song, figure):
@@ -163,6 +163,8 @@ class MotionWorker:
                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                 close_fds=True, start_new_session=True)
         self.started += 1
+        # Reaped as soon as it exits (idle, or killed): no zombie waits for the next request.
+        threading.Thread(target=proc.wait, name="motion-worker-reaper", daemon=True).start()
         return proc
 
     def _stop(self) -> None:

@@ -45,6 +45,14 @@ def test_the_childs_sticking_and_performance_are_the_ones_built_here(worker, def
     assert worker.started == 1  # one child answered both
 
 
+def _alive_or_zombie(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return True  # running, sleeping or a zombie: all still in the process table
+    except FileNotFoundError:
+        return False
+
+
 def test_an_idle_child_exits_and_the_next_request_starts_another(default_kit, song):
     w = MotionWorker(idle_s=0.5)
     try:
@@ -52,8 +60,11 @@ def test_an_idle_child_exits_and_the_next_request_starts_another(default_kit, so
         pid = w.pid
         assert pid is not None
         deadline = time.monotonic() + 20
-        while w.pid is not None and time.monotonic() < deadline:
+        # Watched from /proc, not through the worker (whose poll would reap it): the child
+        # must vanish by itself, not linger as a zombie until the app's next request.
+        while _alive_or_zombie(pid) and time.monotonic() < deadline:
             time.sleep(0.05)
+        assert not _alive_or_zombie(pid)
         assert w.pid is None  # gone by itself: an idle app holds no IK process
         assert w.sticking(default_kit, song) == first
         assert w.started == 2
