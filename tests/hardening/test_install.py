@@ -32,6 +32,9 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     for must in ("core/_data/kits/default.toml", "core/_data/kits/default-sounds/kick-1.wav",
                  "core/_data/songs/rock-beat.toml", "core/hanim/drummer/drummer.wrl"):
         assert must in names, must
+    # The kernels compiled ahead of time (setup.py, core/aot.py): a wheel for this platform.
+    assert [n for n in names if n.startswith("core/_aot_") and n.endswith(".so")], names
+    assert "-py3-none-any" not in wheel.name, wheel.name
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", "--without-pip", venv], cwd=tmp_path)
     py = venv / "bin" / "python"
@@ -58,6 +61,16 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     wav = anywhere / "rock.wav"
     _run([*cli, "render-audio", song, "-o", wav], cwd=anywhere, env=env)
     assert wav.stat().st_size > 44100 * 4
+    # The drummer of a song never seen (no cache) is solved and checked by the wheel's
+    # compiled IK and collision kernels: numba is never imported (a kernel called with other
+    # argument types would fall back to numba with a warning: an error here).
+    no_numba = {**env, "DRUMTUTOR_CACHE": "off"}
+    _run([py, "-W", "error::RuntimeWarning", "-c",
+          ("import sys\nfrom core.cli import main\n"
+           f"assert main(['check-motion', {str(song)!r}]) == 0\n"
+           "from core import aot\n"
+           "assert aot.kernel('solve_frames') and aot.kernel('mix_block')\n"
+           "assert 'numba' not in sys.modules, 'numba loaded'\n")], cwd=anywhere, env=no_numba)
     # Without a file the app opens the packaged default song (text form without a terminal).
     out = _run([*cli], cwd=anywhere, env=env)
     assert "song: Rock beat" in out

@@ -46,11 +46,8 @@ def test_the_childs_sticking_and_performance_are_the_ones_built_here(worker, def
 
 
 def _alive_or_zombie(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return True  # running, sleeping or a zombie: all still in the process table
-    except FileNotFoundError:
-        return False
+    # running, sleeping or a zombie: all still in the process table
+    return os.path.exists(f"/proc/{pid}")
 
 
 def test_an_idle_child_exits_and_the_next_request_starts_another(default_kit, song):
