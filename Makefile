@@ -23,7 +23,7 @@ bench: setup
 	$(PY) bench/run_all.py
 
 lint: setup
-	$(VENV)/bin/ruff check core tui tests bench scripts
+	$(VENV)/bin/ruff check core tui tests bench scripts buildtools setup.py
 
 setup: system-deps $(STAMP)
 	@# the kernels compiled ahead of time again after one of their sources changed (core/aot.py)
