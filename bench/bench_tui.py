@@ -8,7 +8,7 @@ on a cold start, a new song and a warm start. Prints figures; asserts nothing.
 
     .venv/bin/python bench/bench_tui.py [--seconds 6] [--sizes 120x40,80x24]
                                         [--modes halfblock,kitty,sixel,none]
-                                        [--repeat 3] [--skip-starts]
+                                        [--repeat 3] [--skip-starts] [--presses]
 
 At 80x24 the editor takes the whole width and the view is toggled in instead (V): the
 figures with a view there are the view's (and the status line's), and the key is the
@@ -146,7 +146,7 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
         rss_after, rss_child = rss_mib(pid), children_rss_mib(pid)
         tmux(sock, "send-keys", "C-q")  # quit (unsaved: asks again)
         time.sleep(0.3)
-        tmux(sock, "send-keys", "C-q")
+        tmux(sock, "send-keys", "C-q", check=False)
         wait_for(lambda: stats.exists(), 10)
     finally:
         tmux(sock, "kill-server", check=False)
@@ -159,7 +159,7 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
             "fps": frames, "cpu": 100 * (cpu1 - cpu0) / (w1 - w0), "rss_idle": rss_idle,
             "rss_play": rss_play, "rss_after": rss_after, "rss_child": rss_child,
             "grid_s": t_grid, "lat_med": statistics.median(lat) if lat else float("nan"),
-            "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat),
+            "lat_max": max(lat) if lat else float("nan"), "lat_n": len(lat), "lat_all": lat,
             "key": "v" if view_instead else "+/-"}
 
 
@@ -173,6 +173,7 @@ def median_run(mode: str, cols: int, rows: int, seconds: float, tmp: Path,
         out[k] = statistics.median(r[k] for r in runs)
     out["lat_max"] = max(r["lat_max"] for r in runs)
     out["lat_n"] = sum(r["lat_n"] for r in runs)
+    out["lat_all"] = [r["lat_all"] for r in runs]
     out["runs"] = repeat
     return out
 
@@ -202,7 +203,8 @@ def start_time(tmp: Path, label: str, cache: str, numba_cache: str | None,
         rss = rss_mib(pid)
         tmux(sock, "send-keys", "C-q")
         time.sleep(0.3)
-        tmux(sock, "send-keys", "C-q")
+        # Nothing edited: the first ctrl+q quits, and the session may be gone already.
+        tmux(sock, "send-keys", "C-q", check=False)
         time.sleep(0.5)
     finally:
         tmux(sock, "kill-server", check=False)
@@ -233,6 +235,8 @@ def main() -> int:
     ap.add_argument("--starts-only", action="store_true", help="only the start times")
     ap.add_argument("--skip-starts", action="store_true", help="no start times")
     ap.add_argument("--repeat", type=int, default=1, help="runs per row (medians)")
+    ap.add_argument("--presses", action="store_true",
+                    help="also print every key press's latency, in order, run by run")
     args = ap.parse_args()
     if shutil.which("tmux") is None:
         print("bench_tui: tmux is not installed (apt-get install -y tmux): skipped")
@@ -262,6 +266,10 @@ def main() -> int:
                       f"{r['grid_s']:6.1f} {r['lat_med']:7.0f}/{r['lat_max']:<5.0f}  "
                       f"{r['key']}{seen}",
                       flush=True)
+                if args.presses:
+                    for n, lat in enumerate(r["lat_all"]):
+                        print(f"    run {n + 1} presses (ms): "
+                              + " ".join(f"{v:.0f}" for v in lat), flush=True)
         print(f"load average {os.getloadavg()[0]:.1f}")
     return 0
 

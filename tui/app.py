@@ -35,6 +35,7 @@ from tui.keys import SONG_KEYS
 from tui.kit_editor import KitEditor, KitTree
 from tui.partial_update import install as _install_partial_update
 from tui.practice import Practice
+from tui.quiet_gc import freeze_startup_objects
 from tui.song_grid import SongGrid
 from tui.view_pane import ViewPane
 
@@ -211,6 +212,8 @@ class DrumtutorApp(App):
 
         self.recovery = RecoveryGuard(self)
         self.recovery.start()
+        if not want_view:  # no performance to wait for (on_derived freezes after it)
+            self.set_timer(2.0, freeze_startup_objects)
         if want_view:
             self._preparing = (time.monotonic(), self.message)
             self._preparing_timer = self.set_interval(0.5, self._show_preparing)
@@ -490,6 +493,9 @@ class DrumtutorApp(App):
             self.grid.set_sticking(self.strokes, message.revision)
             self._request_frame()
             self._show_preparing()
+            # Set up: what lives from now on leaves the full collections (tui/quiet_gc.py),
+            # after the first frame had its turn.
+            self.set_timer(0.5, freeze_startup_objects)
 
     def action_undo(self) -> None:
         label = self.doc.undo()
