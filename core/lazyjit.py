@@ -25,12 +25,14 @@ import sys
 import threading
 from contextlib import contextmanager
 
+from core.threadflag import ThreadFlag
+
 _PENDING: list[LazyKernel] = []
 _LOCK = threading.RLock()
 _LOADED = False
 
 
-_THREAD = threading.local()
+_FORBIDDEN = ThreadFlag()  # without_numba(): on this thread, kernels may not load numba
 
 
 class NeedsNumba(RuntimeError):
@@ -41,12 +43,8 @@ class NeedsNumba(RuntimeError):
 def without_numba():
     """On this thread, while inside: a kernel's first call raises ``NeedsNumba`` rather
     than import numba (once numba is loaded, kernels simply run)."""
-    before = getattr(_THREAD, "forbid", False)
-    _THREAD.forbid = True
-    try:
+    with _FORBIDDEN.held():
         yield
-    finally:
-        _THREAD.forbid = before
 
 
 class LazyKernel:
@@ -63,7 +61,7 @@ class LazyKernel:
 
     def __call__(self, *args, **kwargs):
         if self.real is None:
-            if getattr(_THREAD, "forbid", False) and not _LOADED:
+            if _FORBIDDEN.raised and not _LOADED:
                 raise NeedsNumba(f"{self.__qualname__} needs numba")
             materialize()
         return self.real(*args, **kwargs)

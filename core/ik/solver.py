@@ -11,7 +11,6 @@ into the limb.  With ``from_rest=False`` it starts from the pose it is given (wa
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -24,6 +23,7 @@ from core.ik.dls import dls_chain
 from core.ik.fk import joint_world
 from core.ik.skeleton import Chain, RootTransform, Skeleton
 from core.lazyjit import njit
+from core.threadflag import ThreadFlag
 
 METHODS = {"ccd": 0, "dls": 1, "hybrid": 2}
 # Chosen by measurement (docs/decisions/0004-ik-solver.md, bench/bench_ik.py).
@@ -387,7 +387,7 @@ class IKNotHere(RuntimeError):
     """The IK was asked for inside ``without_ik()``."""
 
 
-_THREAD = threading.local()
+_REFUSED = ThreadFlag()  # without_ik(): on this thread, solving raises IKNotHere
 
 
 @contextmanager
@@ -395,18 +395,14 @@ def without_ik():
     """On this thread, while inside: solving raises ``IKNotHere``. The app reads what is
     cached that way on its derive thread and hands what needs solving to its IK child
     (core.motion.worker): seconds of solving here would hold the GIL the UI runs on."""
-    before = getattr(_THREAD, "refuse", False)
-    _THREAD.refuse = True
-    try:
+    with _REFUSED.held():
         yield
-    finally:
-        _THREAD.refuse = before
 
 
 def _solver():
     """The solver kernel compiled ahead of time when it was built (no numba to load or
     compile: core/aot.py), else numba's."""
-    if getattr(_THREAD, "refuse", False):
+    if _REFUSED.raised:
         raise IKNotHere("the IK is not solved on this thread")
     return aot.kernel("solve_frames") or _solve_frames
 
