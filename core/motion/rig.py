@@ -34,6 +34,10 @@ SHOULDER_STIFF = 0.85
 GRIP_ANGLE = math.radians(65.0)
 _A, _B = np.meshgrid(np.radians(np.arange(40.0, 101.0, 5.0)), np.radians(np.arange(0.0, 360.0, 3.0)))
 _CONE = (_A.ravel(), _B.ravel())
+# The cone's trigonometry and grip-angle cost, the same for every elbow_goal: once here.
+_CONE_COS_AL, _CONE_SIN_AL = np.cos(_CONE[0])[:, None], np.sin(_CONE[0])[:, None]
+_CONE_COS_BE, _CONE_SIN_BE = np.cos(_CONE[1])[:, None], np.sin(_CONE[1])[:, None]
+_GRIP_COST = 0.08 * np.abs(_CONE[0] - GRIP_ANGLE)
 
 
 @dataclass(frozen=True)
@@ -212,13 +216,11 @@ class DrummerRig:
             e1 = cross(d, [1.0, 0.0, 0.0])
         e1 /= np.linalg.norm(e1)
         e2 = cross(d, e1)
-        al, be = _CONE
-        f = (np.cos(al)[:, None] * d + np.sin(al)[:, None] * (np.cos(be)[:, None] * e1
-                                                              + np.sin(be)[:, None] * e2))
+        f = _CONE_COS_AL * d + _CONE_SIN_AL * (_CONE_COS_BE * e1 + _CONE_SIN_BE * e2)
         elbows = grip - g.fore * f  # forearm points from the elbow to the grip
         miss = np.abs(np.linalg.norm(elbows - sh, axis=1) - g.upper)
         hang = self.elbow_hang(side, pose)
-        cost = (np.linalg.norm(elbows - hang, axis=1) + 0.08 * np.abs(al - GRIP_ANGLE)
+        cost = (np.linalg.norm(elbows - hang, axis=1) + _GRIP_COST
                 + 4.0 * miss)
         k = int(np.argmin(cost))
         e = elbows[k] - sh
