@@ -185,6 +185,18 @@ def kernel(name: str):
         return _loaded.get(name)
 
 
+def compiled_or_loaded(name: str, numba_kernel):
+    """What to call for kernel ``name``: the one compiled ahead of time, else numba's
+    ``numba_kernel`` once numba is loaded; None when neither is there (the caller's numpy
+    twin gives the same numbers without loading numba)."""
+    compiled = kernel(name)
+    if compiled is not None:
+        return compiled
+    from core import lazyjit
+
+    return numba_kernel if lazyjit.loaded() else None
+
+
 def build(folder: Path | None = None) -> Path:
     """Compile the kernels into ``folder`` (``core/``, by default), replacing any module
     built for another source. Needs numba and a C compiler; returns the file."""

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from core import aot, lazyjit
+from core import aot
 from core.lazyjit import njit
 
 
@@ -186,15 +186,14 @@ def forward(
     n = parent.shape[0]
     rr = np.eye(3) if root_rot is None else np.ascontiguousarray(root_rot, dtype=np.float64)
     rp = np.zeros(3) if root_pos is None else np.ascontiguousarray(root_pos, dtype=np.float64)
-    compiled = aot.kernel("fk_all")  # built ahead of time (core/aot.py), or:
-    if compiled is None and not lazyjit.loaded():  # the same numbers in numpy: numba is
-        # not worth loading for one pose
+    run = aot.compiled_or_loaded("fk_all", fk_all)
+    if run is None:  # the same numbers in numpy: numba is not worth loading for one pose
         pos, rot = forward_batch(parent, offset, np.asarray(angles, dtype=np.float64)[None],
                                  rr, rp)
         return pos[0], rot[0]
     pos = np.empty((n, 3))
     rot = np.empty((n, 3, 3))
-    (compiled or fk_all)(
+    run(
         np.ascontiguousarray(parent, dtype=np.int32),
         np.ascontiguousarray(offset, dtype=np.float64),
         np.ascontiguousarray(angles, dtype=np.float64),

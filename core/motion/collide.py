@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core import aot, lazyjit
+from core import aot
 from core.ik import fk
 from core.kit.model import Kit
 from core.lazyjit import njit
@@ -440,12 +440,12 @@ class CollisionModel:
         ea = np.empty((len(poses), len(self.body), 3))
         eb = np.empty_like(ea)
         root = self.rig.root
-        compiled = aot.kernel("body_ends")  # built ahead of time: no numba (core/aot.py)
-        if compiled is None and not lazyjit.loaded():  # the same numbers in numpy
+        run = aot.compiled_or_loaded("body_ends", _body_ends)
+        if run is None:  # the same numbers in numpy (collide_np)
             return collide_np.body_ends(self.rig.skel.parent, self.rig.skel.offset, poses,
                                         root.rotation, root.position, a["bj"], a["bo"])
-        (compiled or _body_ends)(self.rig.skel.parent, self.rig.skel.offset, poses,
-                                 root.rotation, root.position, a["bj"], a["bo"], ea, eb)
+        run(self.rig.skel.parent, self.rig.skel.offset, poses, root.rotation, root.position,
+            a["bj"], a["bo"], ea, eb)
         return ea, eb
 
     def penetrations(self, poses: np.ndarray, contact_part: np.ndarray | None = None,
@@ -473,8 +473,8 @@ class CollisionModel:
             pairs = np.ascontiguousarray(pairs[only])
             kinds = np.ascontiguousarray(kinds[only])
         out = np.empty((n, len(pairs)), np.float32)
-        compiled = aot.kernel("penetrations")
-        if compiled is None and not lazyjit.loaded():  # the same numbers in numpy
+        run = aot.compiled_or_loaded("penetrations", _penetrations)
+        if run is None:  # the same numbers in numpy (collide_np)
             collide_np.penetrations(
                 ea, eb, a["br"], a["bside"], pairs, kinds, a["kk"], a["ka"],
                 a["kb"], a["kr"], a["kh"], a["kpart"], a["klo"], a["khi"],
@@ -482,8 +482,7 @@ class CollisionModel:
                 np.ascontiguousarray(contact_trim, float), out, cull=CULL, window=WINDOW,
                 tip_allowance=TIP_CONTACT_ALLOWANCE, edge_trim=EDGE_TRIM, iters=GOLDEN_ITERS)
             return out
-        (compiled or _penetrations)(
-            ea, eb, a["br"], a["bside"], pairs, kinds, a["kk"], a["ka"], a["kb"], a["kr"],
+        run(ea, eb, a["br"], a["bside"], pairs, kinds, a["kk"], a["ka"], a["kb"], a["kr"],
             a["kh"], a["kpart"], a["klo"], a["khi"], np.ascontiguousarray(contact_part, np.int32),
             np.ascontiguousarray(contact_trim, float), out)
         return out
@@ -500,12 +499,12 @@ class CollisionModel:
         ptr = np.zeros(pen.shape[1] + 1, np.int64)
         ptr[1:] = np.cumsum([len(m) for m in member])
         flat = np.array([g for m in member for g in m], np.int64)
-        compiled = aot.kernel("group_max")
-        if compiled is None and not lazyjit.loaded():
+        run = aot.compiled_or_loaded("group_max", _group_max)
+        if run is None:
             return collide_np.group_max(np.ascontiguousarray(pen, np.float32), groups)
         best = np.full((pen.shape[0], len(groups)), -np.inf, np.float32)
         arg = np.full((pen.shape[0], len(groups)), -1, np.int64)
-        (compiled or _group_max)(np.ascontiguousarray(pen, np.float32), ptr, flat, best, arg)
+        run(np.ascontiguousarray(pen, np.float32), ptr, flat, best, arg)
         return best, arg
 
     def contacts(self, strokes, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -533,14 +532,14 @@ def forward_many(rig: DrummerRig, poses: np.ndarray) -> tuple[np.ndarray, np.nda
     """World joint centres (F, J, 3) and rotations (F, J, 3, 3) of poses (F, J, 3), in
     one compiled loop (``rig.forward`` per frame costs a Python call each)."""
     poses = np.ascontiguousarray(poses, float).reshape(-1, len(rig.skel), 3)
-    compiled = aot.kernel("fk_many")
-    if compiled is None and not lazyjit.loaded():  # the same numbers in numpy (fk.forward_batch)
+    run = aot.compiled_or_loaded("fk_many", _fk_many)
+    if run is None:  # the same numbers in numpy (core.ik.fk.forward_batch)
         return collide_np.fk_many(rig.skel.parent, rig.skel.offset, poses, rig.root.rotation,
                                   rig.root.position)
     pos = np.empty(poses.shape)
     rot = np.empty(poses.shape + (3,))
-    (compiled or _fk_many)(rig.skel.parent, rig.skel.offset, poses, rig.root.rotation,
-                           rig.root.position, pos, rot)
+    run(rig.skel.parent, rig.skel.offset, poses, rig.root.rotation, rig.root.position, pos,
+        rot)
     return pos, rot
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from core import lazyjit
 from core.lazyjit import njit
 from core.render.encode import sixel_np
 
@@ -53,10 +52,10 @@ def encode(image: np.ndarray) -> str:
 def _bands(idx: np.ndarray) -> str:
     from core import aot
 
-    compiled = aot.kernel("sixel_bands")  # built ahead of time: no numba (core/aot.py)
-    if compiled is None and not lazyjit.loaded():  # the same bytes without numba (sixel_np)
+    run = aot.compiled_or_loaded("sixel_bands", _encode_bands)
+    if run is None:  # the same bytes without numba (sixel_np)
         return sixel_np.encode_bands(idx)
-    return _bands_compiled(idx, compiled or _encode_bands)
+    return _bands_compiled(idx, run)
 
 
 def _bands_compiled(idx: np.ndarray, kernel=None) -> str:
