@@ -23,9 +23,7 @@ os.environ["DRUMTUTOR_CACHE"] = "off"  # solve the drummer: the IK kernels compi
 
 def main() -> int:
     if sys.argv[1:] == ["--if-stale"]:  # make setup, every time: only a stale module
-        from core import aot
-
-        return 0 if aot.kernel("mix_block") is not None else build_ahead_of_time()
+        return build_ahead_of_time()
     import numpy as np
 
     from core import lazyjit, paths
@@ -44,16 +42,18 @@ def main() -> int:
     sixel.encode(np.zeros((12, 16, 3), np.uint8))
     Mixer(VoiceBank.from_kit(kit, song), engine="numba").warm()
     print(f"numba's kernels compiled (or found in its cache) in {time.monotonic() - t0:.1f} s")
-    from core import aot
-
-    return 0 if aot.kernel("mix_block") is not None else build_ahead_of_time()
+    return build_ahead_of_time()
 
 
 def build_ahead_of_time() -> int:
     """The live mixer, the sixel encoder and the IK as an extension module of their own:
-    the app plays, draws and builds drummers without loading numba (core/aot.py). Needs a
-    C compiler; without one numba's kernels (compiled above) are used."""
+    the app plays, draws and builds drummers without loading numba (core/aot.py), built
+    when it is missing or was built for other kernel sources. Needs a C compiler; without
+    one numba's kernels are used."""
     from core import aot
+
+    if aot.kernel("mix_block") is not None:
+        return 0  # the module of these sources is there
 
     t0 = time.monotonic()
     try:
