@@ -27,6 +27,7 @@ import threading
 from pathlib import Path
 
 from core import diskcache
+from core.motion import cached  # light: kit and song models (the motion loads when built)
 
 IDLE_S = 20.0  # a child waits this long for the next request, then exits
 MAX_FRAME = 256 << 20
@@ -71,16 +72,9 @@ def write_frame(fd: int, data: bytes) -> None:
         view = view[os.write(fd, view):]
 
 
-def _refs(kit, song, figure) -> dict:
-    from core.motion import cached
-
-    return cached.refs(kit, song, figure)
-
-
 def build(kind: str, kit, song, figure):
     """What a request of ``kind`` asks for, built in this process: "sticking" (the
     reach-aware plan) or "performance" (read back from the disk cache when it is there)."""
-    from core.motion import cached
     from core.motion.plan import planned_strokes
 
     if kind == "sticking":
@@ -93,7 +87,7 @@ def build(kind: str, kit, song, figure):
 # ---- the child ---------------------------------------------------------------------------
 def _answer(request) -> tuple[str, bytes | str]:
     kind, kit, song, figure = request
-    return "ok", diskcache.dumps(build(kind, kit, song, figure), _refs(kit, song, figure))
+    return "ok", diskcache.dumps(build(kind, kit, song, figure), cached.refs(kit, song, figure))
 
 
 def main(idle_s: float = IDLE_S) -> None:
@@ -210,4 +204,4 @@ class MotionWorker:
         status, value = diskcache.loads(data)
         if status != "ok":
             raise WorkerError(value)
-        return diskcache.loads(value, _refs(kit, song, self.figure))
+        return diskcache.loads(value, cached.refs(kit, song, self.figure))
