@@ -175,14 +175,19 @@ class VoiceBank:
     groups: dict[str, int] = field(default_factory=dict)
     _derived: dict[str, int] = field(default_factory=dict)
     _packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    # Held while sounds are added and while they are packed: the audio thread packs every
+    # block while another thread may add the metronome's clicks (a pack made while one was
+    # added must not be kept, or an event names a sound past its end).
+    lock: threading.RLock = field(default_factory=threading.RLock, repr=False, compare=False)
 
     # --- building -----------------------------------------------------------------------
     def add_sound(self, sound: Sound) -> int:
         if sound.rate != self.rate:
             raise ValueError(f"sound at {sound.rate} Hz in a {self.rate} Hz bank")
-        self.sounds.append(sound)
-        self._packed = None
-        return len(self.sounds) - 1
+        with self.lock:
+            self.sounds.append(sound)
+            self._packed = None
+            return len(self.sounds) - 1
 
     def group_id(self, name: str) -> int:
         return self.groups.setdefault(name, len(self.groups))
@@ -344,14 +349,18 @@ class VoiceBank:
 
     def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(offsets, lengths, data float32[N, 2]) of all sounds, laid end to end."""
-        if self._packed is None:
-            lens = np.array([s.frames for s in self.sounds], np.int64)
-            offs = np.concatenate([[0], np.cumsum(lens)[:-1]]).astype(np.int64) if len(lens) \
-                else np.zeros(0, np.int64)
-            data = (np.concatenate([s.data for s in self.sounds]) if self.sounds
-                    else np.zeros((1, 2), np.float32))
-            self._packed = (offs, lens, np.ascontiguousarray(data, np.float32))
-        return self._packed
+        packed = self._packed
+        if packed is not None:  # every block: no lock once packed
+            return packed
+        with self.lock:
+            if self._packed is None:
+                lens = np.array([s.frames for s in self.sounds], np.int64)
+                offs = (np.concatenate([[0], np.cumsum(lens)[:-1]]).astype(np.int64)
+                        if len(lens) else np.zeros(0, np.int64))
+                data = (np.concatenate([s.data for s in self.sounds]) if self.sounds
+                        else np.zeros((1, 2), np.float32))
+                self._packed = (offs, lens, np.ascontiguousarray(data, np.float32))
+            return self._packed
 
     def events(self, strokes: Iterable[Any], tick_s: float | None = None,
                seconds_of: Callable[[int], float] | None = None) -> Events:

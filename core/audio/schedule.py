@@ -128,12 +128,17 @@ class Score:
 
 
 def ensure_metronome(bank: VoiceBank) -> None:
-    """Give the bank the metronome's two clicks (once)."""
-    if METRONOME_ACCENT in bank.voices:
+    """Give the bank the metronome's two clicks (once, both together: programs are built
+    on more than one thread, and the audio thread packs the bank meanwhile)."""
+    if METRONOME_BEAT in bank.voices:  # the second of the two: both are there
         return
-    for hid, accent in ((METRONOME_ACCENT, True), (METRONOME_BEAT, False)):
-        snd = sound_from_array(click(accent, bank.rate), bank.rate, hid)
-        bank.add_hitpoint(hid, [(1, 128, snd)], ignore_solo=True)
+    clicks = [(hid, sound_from_array(click(accent, bank.rate), bank.rate, hid))
+              for hid, accent in ((METRONOME_ACCENT, True), (METRONOME_BEAT, False))]
+    with bank.lock:  # the synthesis above is not held against the audio thread's packing
+        if METRONOME_BEAT in bank.voices:
+            return
+        for hid, snd in clicks:
+            bank.add_hitpoint(hid, [(1, 128, snd)], ignore_solo=True)
 
 
 @dataclass
