@@ -365,6 +365,8 @@ class DrumtutorApp(App):
         self.toggle_class("show-view")
         showing = self.has_class("show-view")
         self.status("the 3D view (V: back to the editor)" if showing else "the editor")
+        if not showing:  # hidden, the editor lost the focus: its keys go to it again
+            self.call_after_refresh(self._focus_editor)
         self._request_frame()
 
     def action_graphics(self) -> None:
@@ -593,15 +595,19 @@ class DrumtutorApp(App):
             self.push_screen(HelpScreen())
 
     # ---- modes --------------------------------------------------------------------------
+    def _focus_editor(self) -> None:
+        """The keys to the mode's editor: the grid, or the kit's tree."""
+        if self.mode == "song":
+            self.grid.focus()
+        else:
+            self.main_screen.query_one(KitTree).focus()
+
     def action_mode(self, mode: str) -> None:
         if len(self.screen_stack) > 1:
             return  # a prompt is open: answer it first
         self.mode = mode
         self.main_screen.query_one(ContentSwitcher).current = "song-editor" if mode == "song" else "kit-editor"
-        if mode == "song":
-            self.grid.focus()
-        else:
-            self.main_screen.query_one(KitTree).focus()
+        self._focus_editor()
         view = self.view
         if view is not None and view.worker is not None:
             view.worker.show_markers(mode == "kit")
