@@ -37,12 +37,14 @@ from tui.partial_update import install as _install_partial_update
 from tui.practice import Practice
 from tui.quiet_gc import freeze_startup_objects
 from tui.song_grid import SongGrid
+from tui.update_pacing import install as _install_update_pacing
 from tui.view_pane import ViewPane
 
 PLAY_FPS = 24
 NARROW_BELOW = 100  # columns: below this the view is toggled in, not beside the editor
 SHORT_BELOW = 36  # rows: below this the key list lives only in the ? screen
 _install_partial_update()  # partial screen updates cropped to what changed
+_install_update_pacing()  # a screen paints as soon as it changed (at most MAX_FPS a second)
 CAMERAS = ("front", "drummer", "left", "right", "top")
 # The view that shows both hands and the kit best (the README's picture).
 DEFAULT_ORBIT = (math.radians(-35.0), math.radians(20.0))
