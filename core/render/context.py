@@ -6,8 +6,11 @@ when there is no GPU; a GPU driver is used when one is installed.
 """
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 from dataclasses import dataclass, field
-from typing import Any
+from functools import lru_cache
+from typing import Any, Callable
 
 import numpy as np
 
@@ -38,6 +41,38 @@ def open_context() -> Any:
     except Exception as exc:  # ImportError, OSError (libEGL missing), moderngl.Error
         detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise RenderUnavailable(f"{INSTALL_HINT} ({detail})") from exc
+
+
+@lru_cache(maxsize=1)
+def _gl_finish() -> Callable[[], None] | None:
+    """``glFinish`` called through ctypes, or None where EGL does not hand it out.
+
+    moderngl holds Python's GIL in every GL call, and with llvmpipe the call that reads
+    the frame back is where the CPU rasterises it: 15-50 ms in which no other Python
+    thread runs (the app's UI thread included: keys waited). A ctypes call lets go of the
+    GIL, so the rendering thread waits here for the drawing to finish while the others
+    run, and the read that follows only copies the finished pixels."""
+    name = ctypes.util.find_library("EGL") or "libEGL.so.1"
+    try:
+        egl = ctypes.CDLL(name)
+        get_proc = egl.eglGetProcAddress
+    except (OSError, AttributeError):
+        return None
+    get_proc.restype = ctypes.c_void_p
+    get_proc.argtypes = [ctypes.c_char_p]
+    address = get_proc(b"glFinish")
+    if not address:
+        return None
+    return ctypes.CFUNCTYPE(None)(address)
+
+
+def finish_drawing(ctx: Any) -> None:
+    """Wait for the GL commands issued so far, letting other Python threads run."""
+    finish = _gl_finish()
+    if finish is not None:
+        finish()
+    else:
+        ctx.finish()
 
 
 @dataclass
@@ -77,9 +112,11 @@ class OffscreenTarget:
     def read(self) -> np.ndarray:
         """The frame as (H, W, 3) uint8, top row first (GL's rows run bottom-up)."""
         source = self.fbo
+        finish_drawing(self.ctx)  # the drawing, then the resolve, each without the GIL
         if self._resolve is not None:
             self.ctx.copy_framebuffer(self._resolve, self.fbo)
             source = self._resolve
+            finish_drawing(self.ctx)
         raw = source.read(components=3, alignment=1)
         frame = np.frombuffer(raw, dtype=np.uint8).reshape(self.height, self.width, 3)
         return np.ascontiguousarray(frame[::-1])
