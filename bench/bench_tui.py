@@ -3,7 +3,8 @@
 view frames shown per second, CPU (% of one core) and RSS of the app while playing, RSS
 idle, RSS after the play and two edits of the grid (the app's own, and its motion worker's child
 while that still lives: it exits 20 s after its last job), and key-to-screen latency (a velocity key while playing until tmux's screen shows
-it; median and worst of several presses); first the time to the grid and to the drummer
+it; median and worst of several presses: keys sent and the screen read every 2 ms
+through one tmux control-mode client, bench/tmux_control.py); first the time to the grid and to the drummer
 on a cold start, a new song and a warm start. Prints figures; asserts nothing.
 
     .venv/bin/python bench/bench_tui.py [--seconds 6] [--sizes 120x40,80x24]
@@ -32,6 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from tmux_control import ControlClient
 from tui.app import CAMERAS, NARROW_BELOW  # the app's own: the cameras' order, the width
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -97,8 +99,12 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
            f"TERM=tmux-256color DRUMTUTOR_CACHE={os.environ.get('DRUMTUTOR_CACHE', '')}")
     cmd = f"exec env {env} {APP} {SONG} --graphics {mode}"
     t0 = time.monotonic()
-    tmux(sock, "new-session", "-d", "-x", str(cols), "-y", str(rows), cmd)
+    tmux(sock, "new-session", "-d", "-s", "bench", "-x", str(cols), "-y", str(rows), cmd)
+    control = None
     try:
+        # Keys and screen reads without a process each; attached first, as a terminal
+        # would be, so its arrival (a focus event, a redraw) is over before any figure.
+        control = ControlClient(sock, "bench")
         tmux(sock, "set-option", "-p", "allow-passthrough", "on", check=False)
         pid = int(tmux(sock, "display-message", "-p", "#{pane_pid}").strip())
         grid = wait_for(lambda: "kick/pedal" in screen(sock), 60)
@@ -129,8 +135,8 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
                 key, velocity = ("+", velocity + 8) if i % 2 == 0 else ("-", velocity - 8)
                 want = re.compile(rf"\bvel(ocity)? {velocity}\b")  # the grid's header
             k0 = time.monotonic()
-            tmux(sock, "send-keys", key)
-            if wait_for(lambda want=want: want.search(screen(sock)), 5, step=0.004):
+            control.command(f"send-keys -- {key}")
+            if wait_for(lambda want=want: want.search(control.screen()), 5, step=0.002):
                 lat.append((time.monotonic() - k0) * 1000)
             time.sleep(0.15)
         tmux(sock, "pipe-pane")
@@ -149,6 +155,8 @@ def run_one(mode: str, cols: int, rows: int, seconds: float, tmp: Path, run: int
         tmux(sock, "send-keys", "C-q", check=False)
         wait_for(lambda: stats.exists(), 10)
     finally:
+        if control is not None:
+            control.close()
         tmux(sock, "kill-server", check=False)
     frames = 0.0
     if stats.exists():
