@@ -9,6 +9,8 @@ live on the thread that uses it, so the worker builds its renderer itself by cal
 from __future__ import annotations
 
 import copy
+import os
+import sys
 import threading
 import time
 from collections import deque
@@ -19,6 +21,26 @@ from typing import Any
 from core.motion.pose import PoseSource
 
 RenderFn = Callable[[float], Any]
+# How much nicer than the rest of the process the rendering thread runs. llvmpipe draws on
+# the CPU, in threads it starts from the thread that makes the GL context (which inherit
+# its priority), and on a 2-core machine those and this thread took the CPU from the UI
+# thread: a key's screen update of ~8 ms of work took 16-25 ms while a view played. A
+# frame a few ms late goes unnoticed; a key that answers late does not.
+RENDER_NICE = 10
+
+
+def lower_this_threads_priority(step: int = RENDER_NICE) -> bool:
+    """Make the calling thread (only it, and the threads it starts after) nicer by
+    ``step``; False where that cannot be done (not Linux, where a process's threads each
+    have their own nice value, or refused)."""
+    if not sys.platform.startswith("linux") or step <= 0:
+        return False
+    try:
+        tid = threading.get_native_id()
+        os.setpriority(os.PRIO_PROCESS, tid, min(19, os.getpriority(os.PRIO_PROCESS, tid) + step))
+    except OSError:
+        return False
+    return True
 
 
 @dataclass
@@ -86,6 +108,7 @@ class RenderWorker:
             self._thread.join(timeout)
 
     def _run(self) -> None:
+        lower_this_threads_priority()  # before the GL context: llvmpipe's threads inherit it
         try:
             render = self._make()
         except Exception as exc:  # noqa: BLE001 - handed to the app through .error

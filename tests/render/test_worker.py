@@ -106,3 +106,43 @@ def test_viewport_worker_follows_the_clock_and_view_changes(kit):
     finally:
         w.stop()
     assert w.error is None
+
+
+def _nice_of(tid: int) -> int:
+    import os
+
+    return os.getpriority(os.PRIO_PROCESS, tid)
+
+
+def test_the_rendering_thread_and_what_it_starts_run_nicer_than_the_ui():
+    """llvmpipe's drawing threads are started by the thread that makes the GL context
+    and inherit its priority: the worker lowers its own before it makes the renderer, and
+    the thread that asked for frames keeps its own."""
+    import sys
+
+    import pytest
+
+    from core.render.worker import RENDER_NICE
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("per-thread nice values are Linux's")
+    seen: dict[str, int] = {}
+
+    def make():
+        seen["worker"] = _nice_of(threading.get_native_id())
+        child = threading.Thread(  # as llvmpipe's threads are, from the worker thread
+            target=lambda: seen.setdefault("started", _nice_of(threading.get_native_id())))
+        child.start()
+        child.join()
+        return lambda t: t
+
+    main = _nice_of(threading.get_native_id())
+    w = RenderWorker(make).start()
+    try:
+        w.request(0.0)
+        assert w.wait_for(0.0, timeout=5.0) is not None
+    finally:
+        w.stop()
+    assert seen["worker"] == min(19, main + RENDER_NICE)
+    assert seen["started"] == seen["worker"]
+    assert _nice_of(threading.get_native_id()) == main
