@@ -5,6 +5,7 @@ no assertion here depends on how fast this machine is."""
 from __future__ import annotations
 
 import asyncio
+from typing import ClassVar
 
 from textual.app import App
 from textual.screen import Screen
@@ -97,7 +98,7 @@ class _CountingScreen(Screen):
 
 
 class _Counter(App):
-    BINDINGS = [("x", "bump", "bump")]
+    BINDINGS: ClassVar[list] = [("x", "bump", "bump")]
 
     def on_mount(self) -> None:
         self.push_screen(_CountingScreen())
