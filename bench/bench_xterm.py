@@ -129,14 +129,15 @@ def main() -> int:
                               stderr=subprocess.DEVNULL)
     os.close(w)
     with os.fdopen(r) as f:
-        display = ":" + f.readline().strip()
+        number = f.readline().strip()
+    display = ":" + number
     try:
         def answers() -> bool:  # the socket may be there before the server listens
             return subprocess.run(["xdotool", "getdisplaygeometry"], capture_output=True,
                                   env={**os.environ, "DISPLAY": display},
                                   check=False).returncode == 0
 
-        if not wait_for(answers, 10, 0.05):
+        if not number or not wait_for(answers, 10, 0.05):  # no number: it never started
             print("bench_xterm: Xvfb did not start")
             return 1
         with tempfile.TemporaryDirectory() as tmp:
