@@ -182,6 +182,8 @@ class SongGrid(Widget, can_focus=True):
         self._strips_key: tuple | None = None
         self._strip_cache: dict[tuple, list[Strip]] = {}
         self._playhead_only = False
+        self._keep_rendered = False  # inside repaint(): the rendered lines stay for now
+        self._rendered_kept = False  # a repaint is pending whose changed lines are not known
         self._layout_key: tuple | None = None
 
     # ---- state kept valid across edits -----------------------------------------------
@@ -253,7 +255,7 @@ class SongGrid(Widget, can_focus=True):
         self._sticking_blocks = by_block
         self._sticking_revision = revision
         self._rebuild_sticking()
-        self.refresh()
+        self.repaint()
 
     def _rebuild_sticking(self) -> None:
         if self._sticking_revision >= 0:
@@ -290,7 +292,7 @@ class SongGrid(Widget, can_focus=True):
     def action_unselect(self) -> None:
         if self.anchor is not None:
             self.anchor = None
-            self.refresh()
+            self.repaint()
             self.app.status("selection cleared")
 
     # ---- actions ------------------------------------------------------------------------
@@ -308,7 +310,7 @@ class SongGrid(Widget, can_focus=True):
         song = self.doc.song
         key = (tuple(self.hids()), song.blocks[min(self.block, len(song.blocks) - 1)].length,
                song.meter_of(min(self.block, len(song.blocks) - 1)))
-        self.refresh(layout=key != self._layout_key)
+        self.repaint(layout=key != self._layout_key)
         self._layout_key = key
 
     def _show_cursor(self) -> None:
@@ -397,14 +399,14 @@ class SongGrid(Widget, can_focus=True):
     def action_velocity(self, sign: int) -> None:
         lo, hi = VELOCITY_RANGE
         self.velocity = min(max(self.velocity + sign * VELOCITY_STEP, lo), hi)
-        self.refresh()
+        self.repaint()
         self.app.status(f"velocity {self.velocity}")
 
     def action_preset(self, key: str) -> None:
         """The velocity for new notes; on a selection, its notes get it too."""
         name, v = VELOCITY_PRESETS[key]
         self.velocity = v
-        self.refresh()
+        self.repaint()
         sel = self.selection()
         if sel is not None:
             self._change_notes(sel, lambda n: replace(n, velocity=v), f"{name} ({v})")
@@ -420,13 +422,13 @@ class SongGrid(Widget, can_focus=True):
             self.action_no_offset()
             return
         self.note_offset = min(max(self.note_offset + delta, -1), 1)
-        self.refresh()
+        self.repaint()
         self.app.status(f"offset {offset_text(self.note_offset)} of a step")
 
     def action_edit_step(self) -> None:
         i = EDIT_STEPS.index(self.edit_step) if self.edit_step in EDIT_STEPS else 0
         self.edit_step = EDIT_STEPS[(i + 1) % len(EDIT_STEPS)]
-        self.refresh()
+        self.repaint()
         self.app.status(f"edit step {self.edit_step}: Space then moves the cursor "
                         f"{self.edit_step} step(s) on" if self.edit_step else
                         "edit step 0: the cursor stays after Space")
@@ -870,17 +872,31 @@ class SongGrid(Widget, can_focus=True):
         """Textual asks (once a frame, before painting) what to repaint: a repaint of the
         whole grid becomes the spans of cells that changed since it was last painted."""
         regions = super()._exchange_repaint_regions()
+        kept, self._rendered_kept = self._rendered_kept, False
+        keep = self._changed_regions(regions)
+        if kept:  # repaint() left Textual's rendered lines: throw away the changed ones
+            if keep is None:
+                self._styles_cache.clear()
+            else:
+                self._styles_cache.set_dirty(*keep)
+        return regions if keep is None else keep
+
+    def _changed_regions(self, regions) -> list[Region] | None:
+        """``regions`` with a repaint of the whole grid replaced by the cells that changed
+        since the last paint; None where all of it must be painted again."""
         whole = self.outer_size.region
         drawn, drawn_key = self._grid, self._strips_key
-        if whole not in regions or drawn is None or drawn_key is None:
-            return regions
+        if whole not in regions:
+            return list(regions)
+        if drawn is None or drawn_key is None:
+            return None
         if drawn_key[1:] != (self.size, self.visual_style, None):
-            return regions  # resized, refocused, a mouse selection: all of it
+            return None  # resized, refocused, a mouse selection: all of it
         width = self.size.width
         new = self._lines()
         if (len(new.lines) != len(drawn.lines) or len(new.lines) > self.size.height
                 or max(new.widths + drawn.widths) > width):
-            return regions  # lines come or go or wrap: all of it
+            return None  # lines come or go or wrap: all of it
         keep = [r for r in regions if r != whole]
         dx, dy = self.content_offset
         for y, (old, line) in enumerate(zip(drawn.lines, new.lines)):
@@ -888,13 +904,15 @@ class SongGrid(Widget, can_focus=True):
             if span is not None:
                 x0, x1 = span
                 keep.append(Region(x0 + dx, y + dy, x1 - x0, 1))
-        # The playhead is laid over the strips, not drawn in the lines: the column it was
-        # painted on and the one it is on now (the next block's) are repainted too, or the
-        # old one stays lit where the blocks do not differ.
+        # The playhead is laid over the strips, not drawn in the lines: when it moved since
+        # it was painted (into the next block, say), the column it was painted on and the
+        # one it is on now are repainted too, or the old one stays lit where the blocks do
+        # not differ. When it did not, a key's repaint is the cells the key changed only.
         cells = self._cell_lines
-        if cells:
+        shown, now = self._shown_playhead_x, self._playhead_x(self.play_at)
+        if cells and shown != now:
             top, bottom = cells[0][0], cells[-1][0]
-            for x in {self._shown_playhead_x, self._playhead_x(self.play_at)} - {None}:
+            for x in {shown, now} - {None}:
                 keep.append(Region(x + dx, top + dy, 1, bottom - top + 1))
         return keep
 
@@ -935,11 +953,33 @@ class SongGrid(Widget, can_focus=True):
         top, bottom = cells[0][0], cells[-1][0]
         return Region(x, top, 1, bottom - top + 1)
 
+    def repaint(self, layout: bool = False) -> None:
+        """Repaint after a change to what the grid shows. Textual's ``refresh()`` throws
+        away every line it has rendered, so a key that changed three cells rendered all
+        of the grid's lines again (~8 ms a key); here the rendered lines are kept until
+        the paint, which compares the new lines with those on screen and renders again
+        only the lines that differ (``_exchange_repaint_regions``)."""
+        self._keep_rendered = True
+        try:
+            self.refresh(layout=layout)
+        finally:
+            self._keep_rendered = False
+
     def _set_dirty(self, *regions: Region) -> None:
         # Any repaint but the playhead's own draws the lines again on the next paint.
         if not (regions and self._playhead_only):
             self._stale = True
-        super()._set_dirty(*regions)
+        if regions or not self._keep_rendered:
+            super()._set_dirty(*regions)
+            return
+        # Widget._set_dirty for the whole widget, less clearing the rendered lines.
+        self._rendered_kept = True
+        outer = self.outer_size
+        self._dirty_regions.clear()
+        self._dirty_regions.add(outer.region)
+        self._repaint_regions.clear()
+        if outer:
+            self._repaint_regions.add(outer.region)
 
     def render_line(self, y: int) -> Strip:
         strips = self._strips_now()

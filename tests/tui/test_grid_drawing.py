@@ -318,3 +318,80 @@ def test_the_playhead_overlay_is_the_cell_restyled_and_nothing_else():
             else:
                 assert got == was
     assert grid_render.with_playhead(strip, 99) is strip  # past the end: as it was
+
+
+class _VirtualScreen:
+    """The cells a terminal holds after the app's screen updates: each update applied
+    as it is written (the full paint, then the partial updates' spans)."""
+
+    def __init__(self, app) -> None:
+        from textual._compositor import ChopsUpdate, LayoutUpdate
+
+        self.cells: dict[tuple[int, int], tuple[str, object]] = {}
+        real = app._display
+
+        def display(screen, update):
+            if isinstance(update, LayoutUpdate):
+                for y, strips in enumerate(update.strips):
+                    self._put(0, y, [seg for strip in strips for seg in strip], 0, 10**6)
+            elif isinstance(update, ChopsUpdate):
+                for y, x1, x2 in update.spans:
+                    for end, (x, strip) in zip(update.chop_ends[y], update.chops[y].items()):
+                        if strip is not None and x <= x2 and end > x1:
+                            self._put(x, y, list(strip), x1, x2)
+            return real(screen, update)
+
+        app._display = display
+
+    def _put(self, x: int, y: int, segments, x1: int, x2: int) -> None:
+        for seg in segments:
+            for ch in seg.text:
+                if x1 <= x < x2:
+                    self.cells[(x, y)] = (ch, seg.style)
+                x += 1
+
+
+def _fresh_cells(app, region) -> dict[tuple[int, int], tuple[str, object]]:
+    """What a paint of the whole screen from nothing shows in ``region``: every widget's
+    rendered lines thrown away first."""
+    screen = app.screen
+    for widget in screen.walk_children(with_self=True):
+        widget._styles_cache.clear()
+    out = {}
+    for y, strip in enumerate(screen._compositor.render_strips()):
+        if region.y <= y < region.bottom:
+            x = 0
+            for seg in strip:
+                for ch in seg.text:
+                    if region.x <= x < region.right:
+                        out[(x, y)] = (ch, seg.style)
+                    x += 1
+    return out
+
+
+async def test_what_reaches_the_screen_is_a_fresh_paint_after_every_key(rock):
+    """The grid repaints only the lines a key changed and keeps Textual's rendered copy of
+    the others (SongGrid.repaint): after each of many kinds of keys, playing and not, the
+    grid's cells on the terminal are exactly those of a paint from nothing."""
+    app = make_app(*rock)
+    async with app.run_test(size=SIZE) as pilot:
+        seen = _VirtualScreen(app)
+        await wait_until(pilot, lambda: app.sticking_revision == app.doc.revision)
+        app.refresh(repaint=True)  # one full paint, so every cell is known
+        for _ in range(5):
+            await pilot.pause()
+        keys = ["plus", "right", "right", "space", "down", "minus", "shift+right",
+                "shift+down", "escape", "3", "e", "left", "x", "end", "n", "p", "home",
+                "comma", "period", "5", "up", "space", "u", "ctrl+r", "f5", "plus",
+                "right", "minus", "down", "f5"]
+        for key in keys:
+            await pilot.press(key)
+            for _ in range(3):
+                await pilot.pause()
+            await asyncio.sleep(0.02)
+            await pilot.pause()
+            region = app.grid.region
+            fresh = _fresh_cells(app, region)
+            shown = {xy: seen.cells.get(xy) for xy in fresh}
+            wrong = sorted(xy for xy in fresh if shown[xy] != fresh[xy])
+            assert not wrong, (key, wrong[:8], [(shown[xy], fresh[xy]) for xy in wrong[:3]])
