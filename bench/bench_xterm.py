@@ -73,7 +73,7 @@ def run(mode: str, display: str, presses: int, tmp: Path) -> dict:
         win = wait_for(lambda: xdotool(display, "search", "--pid", str(term.pid)), 20, 0.1)
         if not win:
             log.flush()
-            raise RuntimeError(f"xterm's window did not appear (exit {term.poll()}): "
+            raise RuntimeError(f"xterm's window did not appear on {display} (exit {term.poll()}): "
                                f"{(tmp / f'xterm-{mode}.log').read_text()[-500:]}")
         win = win.split()[0]
         xdotool(display, "windowfocus", "--sync", win)
@@ -112,6 +112,16 @@ def run(mode: str, display: str, presses: int, tmp: Path) -> dict:
             "send": statistics.median(spawn) if spawn else float("nan")}
 
 
+def started(measure):
+    """``measure()``, tried once more if xterm did not start (seen now and then right
+    after another run's X server went away: "Can't open display")."""
+    try:
+        return measure()
+    except RuntimeError as exc:
+        print(f"bench_xterm: {str(exc).splitlines()[0]}; trying once more", flush=True)
+        return measure()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--presses", type=int, default=12)
@@ -143,9 +153,9 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as tmp:
             print(f"{'mode (xterm -ti vt340, 120x40)':<32} {'key ms median':>13} {'worst':>6} "
                   f"{'presses seen':>12} {'of which sending ms':>20}")
-            run("halfblock", display, 2, Path(tmp))  # warm-up: the performance cached
+            started(lambda: run("halfblock", display, 2, Path(tmp)))  # warm-up: cached
             for mode in args.modes.split(","):
-                r = run(mode, display, args.presses, Path(tmp))
+                r = started(lambda mode=mode: run(mode, display, args.presses, Path(tmp)))
                 print(f"{mode:<32} {r['med']:13.0f} {r['max']:6.0f} "
                       f"{r['n']:>5}/{args.presses} {r['send']:20.1f}", flush=True)
                 if args.all:
