@@ -85,6 +85,7 @@ class ViewPane(Widget):
         self._pending: float | None = None
         self._timer = None
         self._resend_queued = False
+        self._image_queued = False  # an image frame waits for the screen's paint
         self._frame_stamps: list[float] = []  # when frames were shown (monotonic)
         self.serve = os.environ.get("DRUMTUTOR_SHARE", "1") != "0"  # drumtutor view
         self.share = None
@@ -214,9 +215,13 @@ class ViewPane(Widget):
         if len(self._frame_stamps) > 4000:
             del self._frame_stamps[:2000]
         if message.payload is not None:
+            # Written after the screen's paint that is due, not before it: a key's answer
+            # is then never queued behind an image the terminal must decode first (the
+            # newest frame, once, however many arrived meanwhile).
             self._last_payload = message.payload
-            n = self._write_image()
-            self.budget.record(n, now)
+            if not self._image_queued:
+                self._image_queued = True
+                self.call_after_refresh(self._write_queued_image)
             return
         if message.strips is None:
             return
@@ -263,6 +268,10 @@ class ViewPane(Widget):
         if y < len(self.strips):
             return self.strips[y].crop(0, self.size.width)
         return Strip.blank(self.size.width, self.rich_style)
+
+    def _write_queued_image(self) -> None:
+        self._image_queued = False
+        self.budget.record(self._write_image(), time.monotonic())
 
     def _resend(self) -> None:
         self._resend_queued = False

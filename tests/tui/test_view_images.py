@@ -185,3 +185,38 @@ async def test_a_progress_line_until_the_drummer_is_ready(rock):
         await wait_until(pilot, lambda: app.performance is not None)
         await wait_until(pilot, lambda: "preparing" not in app.message)
         assert app.message == before  # the line as it was
+
+
+async def test_an_image_waits_for_the_paint_that_is_due(rock):
+    """A frame that arrives while a key's paint is due is written after that paint, so
+    the key's answer is never queued behind an image the terminal must decode first; and
+    of two frames that arrive before it, only the newest is written."""
+    from tui.view_pane import FrameReady
+
+    app = _app(rock, "sixel")
+    order: list[str] = []
+    async with app.run_test(size=SIZE) as pilot:
+        view = app.view
+        view.sink = lambda data: order.append(f"image {data.count('OLD')}{data.count('NEW')}")
+        await wait_until(pilot, lambda: view.frames >= 1 and app.performance is not None)
+        await _settled(pilot, view)
+        view.request = lambda t: None  # no frames of its own from now on
+        for _ in range(5):
+            await pilot.pause()
+        real = app._display
+
+        def display(screen, update):
+            if update is not None and app.grid.velocity == 108:
+                order.append("paint")
+            return real(screen, update)
+
+        app._display = display
+        order.clear()
+        app.grid.action_velocity(1)  # the header changes: a paint is due
+        for payload in ("OLD", "NEW"):
+            view.on_frame_ready(FrameReady(view.frame_time, None, payload, None, view._cells))
+        await wait_until(pilot, lambda: any(o.startswith("image") for o in order))
+        await pilot.pause()
+    images = [o for o in order if o.startswith("image")]
+    assert order and order[0] == "paint", order
+    assert images == ["image 01"], order  # the newest frame, once
