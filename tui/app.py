@@ -29,13 +29,13 @@ from core.kit.model import ROOT_ID
 from core.motion.pose import ScenePose
 from core.song.model import TICKS_PER_STEP
 from core.tempomap import TempoMap
+from tui import quiet_gc
 from tui.derive import Deriver, Job
 from tui.files import Files, QuitScreen, is_template
 from tui.keys import SONG_KEYS
 from tui.kit_editor import KitEditor, KitTree
 from tui.partial_update import install as _install_partial_update
 from tui.practice import Practice
-from tui.quiet_gc import freeze_startup_objects
 from tui.song_grid import SongGrid
 from tui.update_pacing import install as _install_update_pacing
 from tui.view_pane import ViewPane
@@ -215,7 +215,7 @@ class DrumtutorApp(App):
         self.recovery = RecoveryGuard(self)
         self.recovery.start()
         if not want_view:  # no performance to wait for (on_derived freezes after it)
-            self.set_timer(2.0, freeze_startup_objects)
+            self.set_timer(2.0, quiet_gc.freeze_startup_objects)
         if want_view:
             self._preparing = (time.monotonic(), self.message)
             self._preparing_timer = self.set_interval(0.5, self._show_preparing)
@@ -498,8 +498,9 @@ class DrumtutorApp(App):
             self._request_frame()
             self._show_preparing()
             # Set up: what lives from now on leaves the full collections (tui/quiet_gc.py),
-            # after the first frame had its turn.
-            self.set_timer(0.5, freeze_startup_objects)
+            # after the first frame had its turn (once: later performances need no timer).
+            if not quiet_gc.frozen():
+                self.set_timer(0.5, quiet_gc.freeze_startup_objects)
 
     def action_undo(self) -> None:
         label = self.doc.undo()

@@ -17,6 +17,11 @@ import gc
 _frozen = False
 
 
+def frozen() -> bool:
+    """The startup objects are frozen already (nothing more to schedule)."""
+    return _frozen
+
+
 def freeze_startup_objects() -> bool:
     """Collect once, then freeze every object alive now; True the first time only."""
     global _frozen

@@ -17,6 +17,7 @@ from dataclasses import replace
 from typing import ClassVar
 
 from rich.text import Text
+from textual._styles_cache import StylesCache
 from textual.binding import Binding
 from textual.geometry import Region
 from textual.strip import Strip
@@ -972,14 +973,14 @@ class SongGrid(Widget, can_focus=True):
         if regions or not self._keep_rendered:
             super()._set_dirty(*regions)
             return
-        # Widget._set_dirty for the whole widget, less clearing the rendered lines.
+        # Textual's bookkeeping for the whole widget, with a stand-in for the rendered
+        # lines it would clear: _exchange_repaint_regions says which of them to drop.
         self._rendered_kept = True
-        outer = self.outer_size
-        self._dirty_regions.clear()
-        self._dirty_regions.add(outer.region)
-        self._repaint_regions.clear()
-        if outer:
-            self._repaint_regions.add(outer.region)
+        rendered, self._styles_cache = self._styles_cache, StylesCache()
+        try:
+            super()._set_dirty()
+        finally:
+            self._styles_cache = rendered
 
     def render_line(self, y: int) -> Strip:
         strips = self._strips_now()

@@ -7,7 +7,6 @@ when there is no GPU; a GPU driver is used when one is installed.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -53,9 +52,8 @@ def _gl_finish() -> Callable[[], None] | None:
     thread runs (the app's UI thread included: keys waited). A ctypes call lets go of the
     GIL, so the rendering thread waits here for the drawing to finish while the others
     run, and the read that follows only copies the finished pixels."""
-    name = ctypes.util.find_library("EGL") or "libEGL.so.1"
-    try:
-        egl = ctypes.CDLL(name)
+    try:  # libegl1's runtime name, opened directly (find_library would run ldconfig)
+        egl = ctypes.CDLL("libEGL.so.1")
         get_proc = egl.eglGetProcAddress
     except (OSError, AttributeError):
         return None
