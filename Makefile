@@ -23,10 +23,10 @@ bench: setup
 	$(PY) bench/run_all.py
 
 lint: setup
-	$(VENV)/bin/ruff check core tui tests bench scripts buildtools setup.py
+	$(VENV)/bin/ruff check drumtutor tests bench scripts buildtools setup.py
 
 setup: system-deps $(STAMP)
-	@# the kernels compiled ahead of time again after one of their sources changed (core/aot.py)
+	@# the kernels compiled ahead of time again after one of their sources changed (drumtutor/core/compiled/aot.py)
 	@$(PY) scripts/precompile.py --if-stale
 
 system-deps:

@@ -18,12 +18,12 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
-from core.audio.mixer import Mixer, VoiceBank
-from core.audio.render import render_events
-from core.audio.schedule import Score
-from core.kit.files import load_kit
-from core.song.files import load_song
-from core.song.model import Block, Note, Song
+from drumtutor.core.audio.mixer import Mixer, VoiceBank
+from drumtutor.core.audio.render import render_events
+from drumtutor.core.audio.schedule import Score
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.song.files import load_song
+from drumtutor.core.song.model import Block, Note, Song
 
 
 def dense_song(kit, minutes: float = 3.0, tempo: float = 200.0) -> Song:
@@ -103,11 +103,11 @@ def bench_live_contended(buffer_ms: float = 30.0, seconds: float = 10.0) -> None
     """The same blocks while another thread runs pure Python without a pause (as Textual
     laying out and painting): each engine's block, called as the audio callback calls it,
     waits for the GIL. numpy's mixer makes hundreds of calls a block and waits at each;
-    a compiled kernel (numba's, or the one built ahead of time: core/aot.py) is one
+    a compiled kernel (numba's, or the one built ahead of time: drumtutor/core/compiled/aot.py) is one
     call. A block that takes longer than its duration is a gap in the sound."""
     import threading
 
-    from core import aot
+    from drumtutor.core.compiled import aot
 
     kit = load_kit(ROOT / "kits" / "default.toml")
     song = dense_song(kit, minutes=0.5)
@@ -173,7 +173,7 @@ def timed_run(cmd: list[str], env: dict) -> tuple[float, float]:
 
 def bench_cli() -> None:
     exe = ROOT / ".venv" / "bin" / "drumtutor"
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "core.cli"]
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "drumtutor.cli"]
     env = dict(os.environ, DRUMTUTOR_AUDIO="null")
     with tempfile.TemporaryDirectory() as tmp:
         for target in (25.0, 180.0, 1800.0):

@@ -9,11 +9,11 @@ import statistics
 import time
 from pathlib import Path
 
-from core.hanim.check import summary
-from core.hanim.drummer import DRUMMER_PATH
-from core.hanim.loader import load_humanoid
-from core.hanim.synthetic import write_full_humanoid
-from core.hanim.vrml import load_vrml
+from drumtutor.core.hanim.check import summary
+from drumtutor.core.hanim.drummer import DRUMMER_PATH
+from drumtutor.core.hanim.loader import load_humanoid
+from drumtutor.core.hanim.synthetic import write_full_humanoid
+from drumtutor.core.hanim.vrml import load_vrml
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "testdata" / "hanim"

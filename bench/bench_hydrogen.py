@@ -90,7 +90,7 @@ def run_timed(cmd: list[str], env: dict, cwd: Path) -> tuple[float, float, float
 
 def drumtutor(args: list[str], env: dict, cwd: Path, timed: bool = False):
     exe = ROOT / ".venv" / "bin" / "drumtutor"
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "core.cli"]
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "drumtutor.cli"]
     if timed:
         return run_timed([*cmd, *args], env, cwd)
     subprocess.run([*cmd, *args], env=env, cwd=cwd, check=True, capture_output=True)

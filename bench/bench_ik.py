@@ -20,9 +20,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from core.ik import FrameSolver, Goal, Skeleton, solve, solve_batch, solve_frames
-from core.ik.seating import seat
-from core.ik.synthetic import FOREARM, UPPER_ARM, bench_arm, humanoid
+from drumtutor.core.ik import FrameSolver, Goal, Skeleton, solve, solve_batch, solve_frames
+from drumtutor.core.ik.synthetic import FOREARM, UPPER_ARM, bench_arm, humanoid
+from drumtutor.core.motion.sitting import seat
 
 N_TARGETS = int(os.environ.get("BENCH_IK_N", "1000"))
 N_FRAMES = int(os.environ.get("BENCH_IK_N", "1000"))
@@ -36,8 +36,8 @@ def first_compile_seconds() -> tuple[float, float]:
     each in a fresh process so nothing is shared with this one."""
     code = (
         "import time; t = time.perf_counter()\n"
-        "from core.ik import Goal, solve\n"
-        "from core.ik.synthetic import bench_arm\n"
+        "from drumtutor.core.ik import Goal, solve\n"
+        "from drumtutor.core.ik.synthetic import bench_arm\n"
         "s = bench_arm(); c = s.chain('shoulder', 'tip')\n"
         "solve(s, Goal(c, target=[0.2, -0.3, 0.2]))\n"
         "print(time.perf_counter() - t)\n"
@@ -177,7 +177,7 @@ def one_attempt_case(skel: Skeleton, ch, targets: np.ndarray) -> None:
                   f"least_squares call; limits kept: {inside})")
     # Ours with retries: the hybrid retries exactly the targets its first attempt (a DLS
     # solve) misses by more than RESTART_MISS tolerances.
-    from core.ik.solver import DEFAULT_RESTARTS, RESTART_MISS
+    from drumtutor.core.ik.solver import DEFAULT_RESTARTS, RESTART_MISS
 
     live = FrameSolver(skel, [ch], method="hybrid", tol=SOLVE_TOL)
     live.solve(targets[:1])
@@ -247,7 +247,7 @@ def frame_goals(skel: Skeleton, seed: int):
 
 
 def seated_rest(skel: Skeleton) -> np.ndarray:
-    """The rest pose a drummer is solved from: legs seated on pedals (``core.ik.seating``),
+    """The rest pose a drummer is solved from: legs seated on pedals (``drumtutor.core.motion.sitting``),
     elbows bent 90 degrees.  (From the standing zero pose a straight leg sits on its knee
     limit, a singular start every gradient method needs extra restarts to leave.)"""
     sp = seat(skel, 0.55, np.array([-0.15, 0.08, 0.62]), np.array([0.30, 0.08, 0.55]))
@@ -298,11 +298,11 @@ def main() -> int:
           f"direction; {N_FRAMES} frames, each from rest --")
     drummer = None
     try:
-        from core.hanim.drummer import load_default_drummer
+        from drumtutor.core.hanim.drummer import load_default_drummer
 
         drummer = load_default_drummer()
     except ImportError:
-        print("  (the default drummer is not there yet: core.hanim.drummer)")
+        print("  (the default drummer is not there yet: drumtutor.core.hanim.drummer)")
     if drummer is not None:
         skel = Skeleton.from_humanoid(drummer)
         bench_frame(f"default drummer ({len(skel)} joints)", skel)

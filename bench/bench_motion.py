@@ -19,9 +19,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.motion.performance import Performance
-from core.motion.rig import SIDE_PREFIX, DrummerRig
-from core.song.files import load_song, save_song
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.rig import SIDE_PREFIX, DrummerRig
+from drumtutor.core.song.files import load_song, save_song
 
 FPS = 48
 
@@ -69,7 +69,7 @@ def plan_bench() -> None:
     per kit; and ``drumtutor timeline`` as a whole process."""
     import subprocess
 
-    from core.motion import plan as P
+    from drumtutor.core.motion import plan as P
 
     song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
     loops = int(np.ceil(180.0 / song.duration()))
@@ -86,7 +86,7 @@ def plan_bench() -> None:
                          ("at 200 BPM (re-planned, plan kept)", 200)):
         t, _ = best(lambda tempo=tempo: P.planned_strokes(kit, song, tempo, loops=loops))
         print(f"  plan {label:<40} {t * 1000:7.1f} ms")
-    cmd = [sys.executable, "-m", "core.cli", "timeline", str(ROOT / "songs" / "rock-beat.toml"),
+    cmd = [sys.executable, "-m", "drumtutor.cli", "timeline", str(ROOT / "songs" / "rock-beat.toml"),
            "--loops", str(loops), "--json"]
     t, _ = best(lambda: subprocess.run(cmd, cwd=ROOT, capture_output=True, check=True))
     print(f"  drumtutor timeline --loops {loops} --json, whole process:  {t * 1000:7.0f} ms")
@@ -170,7 +170,7 @@ def check_motion_bench() -> None:
     """``drumtutor check-motion SONG --json`` as a user runs it: a fresh process each time
     (imports, the rig at the kit, the performance, every frame through the collision model,
     the JSON), numba's cache warm; then the same steps timed inside one process."""
-    from core.motion.check import CHECK_FPS, check_performance, sweep, to_json
+    from drumtutor.core.motion.check import CHECK_FPS, check_performance, sweep, to_json
 
     song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
     loops = int(np.ceil(180.0 / song.duration()))
@@ -179,8 +179,8 @@ def check_motion_bench() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "rock-3min.toml"
         save_song(long, path, kit)
-        cmd = [sys.executable, "-m", "core.cli", "check-motion", str(path), "--json"]
-        # Warm: the performance read back from the cache (core.motion.cached), as on a
+        cmd = [sys.executable, "-m", "drumtutor.cli", "check-motion", str(path), "--json"]
+        # Warm: the performance read back from the cache (drumtutor.core.motion.cached), as on a
         # user's second and later runs; uncached: DRUMTUTOR_CACHE=off (numba's own cache
         # warm). numba probes for BLAS by importing scipy when it is there (0.2 s);
         # drumtutor does not depend on scipy, but ikpy (this bench's extra) brings it:
@@ -208,7 +208,7 @@ def check_motion_bench() -> None:
                 cpu = (r1.children_user - r0.children_user) + (r1.children_system
                                                                 - r0.children_system)
                 results.setdefault(label, []).append((wall, cpu))
-        tl = [sys.executable, "-m", "core.cli", "timeline", str(path), "--json"]
+        tl = [sys.executable, "-m", "drumtutor.cli", "timeline", str(path), "--json"]
         subprocess.run(tl, cwd=ROOT, env=envs[next(iter(envs))], stdout=subprocess.DEVNULL,
                        check=True)
         tl_walls = []

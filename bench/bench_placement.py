@@ -13,8 +13,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from core.kit import ops
-from core.kit.files import load_kit
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.files import load_kit
 
 
 def run() -> dict[str, float]:

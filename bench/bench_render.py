@@ -8,11 +8,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from core.kit.files import load_kit
-from core.render.context import RenderUnavailable, renderer_name
-from core.render.loading import load_drummer
-from core.render.posing import pose_source
-from core.render.view import KitView
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.render.context import RenderUnavailable, renderer_name
+from drumtutor.core.render.loading import load_drummer
+from drumtutor.core.render.posing import pose_source
+from drumtutor.core.render.view import KitView
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZES = ((320, 180), (640, 360), (1280, 720))
@@ -59,8 +59,8 @@ def main() -> int:
               f"({1000 / full:5.1f} ms/frame), {draw:6.1f} fps draw only")
     view.release()
 
-    from core.render.video import render_video
-    from core.song.files import load_song
+    from drumtutor.core.render.video import render_video
+    from drumtutor.core.song.files import load_song
 
     song, skit = load_song(ROOT / "songs" / "rock-beat.toml")
     view = KitView(640, 360)
@@ -76,7 +76,7 @@ def main() -> int:
             print(f"render-video 640x360 @{fps_v} fps (H.264, no audio): "
                   f"{res.speed:5.2f}x real time ({res.frames} frames in {res.wall_s:.2f} s)")
         out = Path(tmp) / "bench_audio.mp4"
-        from core.timeline import length_seconds
+        from drumtutor.core.timeline.strokes import length_seconds
 
         t0 = time.perf_counter()
         res = render_video(out, view, cam, pose_at, length_seconds(song), 30, skit, song)

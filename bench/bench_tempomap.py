@@ -14,10 +14,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from core.audio.mixer import VoiceBank
-from core.audio.schedule import Program, Score
-from core.song.files import load_song
-from core.timeline import strokes
+from drumtutor.core.audio.mixer import VoiceBank
+from drumtutor.core.audio.schedule import Program, Score
+from drumtutor.core.song.files import load_song
+from drumtutor.core.timeline.strokes import strokes
 
 
 def best(fn, n: int = 5) -> float:

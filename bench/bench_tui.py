@@ -35,7 +35,7 @@ from pathlib import Path
 
 from tmux_control import ControlClient
 
-from tui.app import CAMERAS, NARROW_BELOW  # the app's own: the cameras' order, the width
+from drumtutor.tui.app import CAMERAS, NARROW_BELOW  # the app's own: the cameras' order, the width
 
 ROOT = Path(__file__).resolve().parents[1]
 APP = ROOT / ".venv" / "bin" / "drumtutor"

@@ -22,7 +22,7 @@ sys.path.insert(0, sys.argv[2] if len(sys.argv) > 2 else "/tmp/ti")
 from textual_image._pixeldata import PixelData
 from textual_image._sixel import image_to_sixels
 
-from core.render.encode import kitty, sixel
+from drumtutor.core.render.encode import kitty, sixel
 from tests.encode.decoders import kitty_images, sixel_image
 
 

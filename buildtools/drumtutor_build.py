@@ -1,6 +1,6 @@
 """The wheel's build backend: setuptools', asking for numba and numpy as well when a wheel
 (not an editable install) is built, so that setup.py can compile the live mixer, the sixel
-encoder and the IK ahead of time into the wheel (core/aot.py). An installed drumtutor then
+encoder and the IK ahead of time into the wheel (drumtutor/core/compiled/aot.py). An installed drumtutor then
 runs them without numba, as a ``make setup`` checkout does; the editable install of ``make
 setup`` gets its module from scripts/precompile.py instead and needs no more than
 setuptools to build."""

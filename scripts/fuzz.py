@@ -81,11 +81,11 @@ def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None
     if engine == "atheris":
         import atheris
 
-        with atheris.instrument_imports(include=["core"]):
-            import core.audio.samples
-            import core.hanim.loader
-            import core.kit.files
-            import core.song.files  # noqa: F401
+        with atheris.instrument_imports(include=["drumtutor"]):
+            import drumtutor.core.audio.samples
+            import drumtutor.core.hanim.loader
+            import drumtutor.core.kit.files
+            import drumtutor.core.song.files  # noqa: F401
         # libFuzzer: -runs bounds the inputs, -max_total_time the seconds; inputs up to
         # 64 KiB (real kits and songs are a few KiB); a hung input fails after 20 s.
         args = [sys.argv[0], f"-runs={runs + 10}", f"-max_total_time={seconds + 60}",

@@ -16,12 +16,12 @@ from PIL import Image, ImageDraw
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.document import Document, SetNote, SetTempo
-from core.hanim.drummer import load_default_drummer
-from core.kit.files import load_kit
-from core.motion.performance import Performance
-from core.render.view import KitView
-from core.song.model import Block, Song
+from drumtutor.core.edit.document import Document, SetNote, SetTempo
+from drumtutor.core.hanim.drummer import load_default_drummer
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.render.view import KitView
+from drumtutor.core.song.model import Block, Song
 
 TILE = (320, 240)
 COLS = 4  # two hitpoints a row: side view, top view, side view, top view

@@ -14,7 +14,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.document import (
+from drumtutor.core.edit.document import (
     AddPart,
     ChangeBody,
     Document,
@@ -22,9 +22,9 @@ from core.document import (
     MovePart,
     RotatePart,
 )
-from core.kit.files import save_kit
-from core.kit.model import DynamicLevel, Kit
-from core.song.model import Song
+from drumtutor.core.kit.files import save_kit
+from drumtutor.core.kit.model import DynamicLevel, Kit
+from drumtutor.core.song.model import Song
 
 
 def levels(stem: str) -> list[DynamicLevel]:

@@ -8,9 +8,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from core.atomic import write_bytes_atomic
-from core.audio.synth import RATE, default_sounds
-from core.audio.wav import wav_bytes
+from drumtutor.core.audio.synth import RATE, default_sounds
+from drumtutor.core.audio.wav import wav_bytes
+from drumtutor.core.base.atomic import write_bytes_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -13,10 +13,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.document import AddBlock, Document, SetMeter, SetNote, SetTempo, SetTitle
-from core.kit.files import load_kit
-from core.song.files import save_song
-from core.song.model import Block, Song
+from drumtutor.core.edit.document import AddBlock, Document, SetMeter, SetNote, SetTempo, SetTitle
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.song.files import save_song
+from drumtutor.core.song.model import Block, Song
 
 KIT = ROOT / "kits" / "default.toml"
 

@@ -1,4 +1,4 @@
-"""Write the default drummer: core/hanim/drummer/drummer.wrl and its segment files.
+"""Write the default drummer: drumtutor/core/hanim/drummer/drummer.wrl and its segment files.
 
 Usage: python scripts/make_drummer.py [OUT_DIR]   (default: the package folder)
 Deterministic: running it again gives byte-identical files.
@@ -8,8 +8,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from core.hanim.drummer import DRUMMER_DIR
-from core.hanim.drummer.generate import write_drummer
+from drumtutor.core.hanim.drummer import DRUMMER_DIR
+from drumtutor.core.hanim.drummer.generate import write_drummer
 
 
 def main(argv: list[str]) -> int:

@@ -5,7 +5,7 @@ package's ``.pyc`` files when it installs it. Nothing of the user's is read or w
 the shipped kit and demo song, the performance cache off.
 
 Then the kernels the app runs are compiled once more, ahead of time, into an extension
-module that needs no numba at all (core/aot.py); ``--if-stale`` does only that, and only
+module that needs no numba at all (drumtutor/core/compiled/aot.py); ``--if-stale`` does only that, and only
 when the module is missing or was built for other kernel sources (``make setup`` runs it
 every time, so an edited kernel is compiled again).
 
@@ -26,13 +26,14 @@ def main() -> int:
         return build_ahead_of_time()
     import numpy as np
 
-    from core import lazyjit, paths
-    from core.audio.mixer import Mixer, VoiceBank
-    from core.kit.files import load_kit
-    from core.motion.check import check_performance
-    from core.motion.performance import Performance
-    from core.render.encode import sixel
-    from core.song.files import load_song
+    from drumtutor.core.audio.mixer import Mixer, VoiceBank
+    from drumtutor.core.base import paths
+    from drumtutor.core.compiled import lazyjit
+    from drumtutor.core.kit.files import load_kit
+    from drumtutor.core.motion.check import check_performance
+    from drumtutor.core.motion.performance import Performance
+    from drumtutor.core.render.encode import sixel
+    from drumtutor.core.song.files import load_song
 
     t0 = time.monotonic()
     lazyjit.materialize()
@@ -47,10 +48,10 @@ def main() -> int:
 
 def build_ahead_of_time() -> int:
     """The live mixer, the sixel encoder and the IK as an extension module of their own:
-    the app plays, draws and builds drummers without loading numba (core/aot.py), built
+    the app plays, draws and builds drummers without loading numba (drumtutor/core/compiled/aot.py), built
     when it is missing or was built for other kernel sources. Needs a C compiler; without
     one numba's kernels are used."""
-    from core import aot
+    from drumtutor.core.compiled import aot
 
     if aot.kernel("mix_block") is not None:
         return 0  # the module of these sources is there

@@ -1,4 +1,4 @@
-"""core.aot: the live stream's mixer and the sixel encoder compiled ahead of time give the
+"""drumtutor.core.compiled.aot: the live stream's mixer and the sixel encoder compiled ahead of time give the
 numpy twins' (and so the numba kernels') samples and bytes bit for bit, and with them the
 live stream never loads numba."""
 from __future__ import annotations
@@ -11,9 +11,9 @@ import sys
 import numpy as np
 import pytest
 
-from core import aot
-from core.audio.mixer import Mixer
-from core.render.encode import sixel, sixel_np
+from drumtutor.core.audio.mixer import Mixer
+from drumtutor.core.compiled import aot
+from drumtutor.core.render.encode import sixel, sixel_np
 from tests.audio.test_npmix import ROOT, busy_bank, mixed_in_blocks
 
 needs_compiler = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
@@ -98,11 +98,11 @@ def test_a_call_with_other_argument_types_goes_to_numba_not_the_compiled_code(co
 def test_the_ik_compiled_ahead_of_time_builds_numbas_performance(compiled, monkeypatch):
     """Sticking, seat, arms, feet, repairs and the collision check: the same numbers from
     the compiled kernels as from numba's, array for array."""
-    from core import lazyjit
-    from core.motion.check import check_performance
-    from core.motion.performance import Performance
-    from core.motion.plan import planned_strokes
-    from core.song.files import load_song
+    from drumtutor.core.compiled import lazyjit
+    from drumtutor.core.motion.check import check_performance
+    from drumtutor.core.motion.performance import Performance
+    from drumtutor.core.motion.plan import planned_strokes
+    from drumtutor.core.song.files import load_song
     from tests.motion.test_cached import _assert_same
 
     monkeypatch.setenv("DRUMTUTOR_CACHE", "off")
@@ -121,10 +121,11 @@ def test_the_ik_compiled_ahead_of_time_builds_numbas_performance(compiled, monke
 
 def test_a_kernel_built_for_another_source_is_not_used(tmp_path, monkeypatch):
     monkeypatch.setattr(aot, "HERE", tmp_path)
+    monkeypatch.setattr(aot, "CORE", tmp_path)
     monkeypatch.setattr(aot, "_loaded", {})
     for name in aot.SOURCES:
         (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(ROOT / "core" / name, tmp_path / name)
+        shutil.copy(ROOT / "drumtutor" / "core" / name, tmp_path / name)
     before = aot.module_name()
     edited = tmp_path / "audio" / "kernel.py"
     edited.write_text(edited.read_text() + "\n# edited\n")
@@ -149,8 +150,8 @@ def _run_without_numba(code: str) -> None:
 def test_the_live_stream_plays_without_numba_once_built():
     code = (
         "import sys\n"
-        "from core.song.files import load_song\n"
-        "from core.transport import Transport\n"
+        "from drumtutor.core.song.files import load_song\n"
+        "from drumtutor.core.audio.transport import Transport\n"
         f"song, kit = load_song({str(ROOT / 'songs' / 'rock-beat.toml')!r})\n"
         "import time\n"
         "tr = Transport.for_song(kit, song)\n"  # the device (miniaudio's null one here)
@@ -163,7 +164,7 @@ def test_the_live_stream_plays_without_numba_once_built():
         "assert error is None, error\n"
         "assert handed > 44100, handed\n"
         "import numpy as np\n"
-        "from core.render.encode import sixel\n"
+        "from drumtutor.core.render.encode import sixel\n"
         "img = (np.arange(36 * 40 * 3) % 251).astype(np.uint8).reshape(36, 40, 3)\n"
         "assert sixel.encode(img).startswith('\\x1bPq')\n")  # a frame of the view
     _run_without_numba(code)
@@ -174,10 +175,10 @@ def test_every_song_s_drummer_is_built_and_checked_without_numba_once_built():
     performance and its check, on the shipped songs, all through the compiled kernels."""
     _run_without_numba(
         "from pathlib import Path\n"
-        "from core.motion.check import check_performance\n"
-        "from core.motion.performance import Performance\n"
-        "from core.motion.plan import planned_strokes\n"
-        "from core.song.files import load_song\n"
+        "from drumtutor.core.motion.check import check_performance\n"
+        "from drumtutor.core.motion.performance import Performance\n"
+        "from drumtutor.core.motion.plan import planned_strokes\n"
+        "from drumtutor.core.song.files import load_song\n"
         f"for path in sorted(Path({str(ROOT / 'songs')!r}).glob('*.toml')):\n"
         "    song, kit = load_song(path)\n"
         "    assert planned_strokes(kit, song)\n"

@@ -1,4 +1,4 @@
-"""core.lazyjit: kernels are plain wrappers until one is called; after that every kernel,
+"""drumtutor.core.compiled.lazyjit: kernels are plain wrappers until one is called; after that every kernel,
 and any defined later (a module imported after numba was loaded), is numba's own
 dispatcher, so kernels that call kernels compile."""
 from __future__ import annotations
@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_kernels_load_numba_at_the_first_call_and_call_each_other():
     code = (
         "import sys\n"
-        "from core.lazyjit import njit, LazyKernel, loaded\n"
+        "from drumtutor.core.compiled.lazyjit import njit, LazyKernel, loaded\n"
         "@njit(cache=False)\n"
         "def inner(x):\n    return x + 1\n"
         "@njit(cache=False)\n"
@@ -37,15 +37,15 @@ def test_the_audio_kernel_imported_after_the_ik_compiles():
     the mixing kernel's module later."""
     code = (
         "import sys, numpy as np\n"
-        "from core import aot\n"
+        "from drumtutor.core.compiled import aot\n"
         "aot._loaded.update(dict.fromkeys(aot.KERNELS))\n"  # as if never built
 
-        "from core.song.files import load_song\n"
-        "from core.motion.plan import reach_table\n"
+        "from drumtutor.core.song.files import load_song\n"
+        "from drumtutor.core.motion.plan import reach_table\n"
         f"song, kit = load_song({str(ROOT / 'songs' / 'rock-beat.toml')!r})\n"
         "reach_table(kit)\n"
-        "assert 'numba' in sys.modules and 'core.audio.kernel' not in sys.modules\n"
-        "from core.audio.mixer import Mixer, VoiceBank\n"
+        "assert 'numba' in sys.modules and 'drumtutor.core.audio.kernel' not in sys.modules\n"
+        "from drumtutor.core.audio.mixer import Mixer, VoiceBank\n"
         "m = Mixer(VoiceBank.from_kit(kit, song, 44100), engine='numba'); m.warm()\n")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                        check=False, env={**__import__("os").environ, "DRUMTUTOR_CACHE": "off"})
@@ -55,7 +55,7 @@ def test_the_audio_kernel_imported_after_the_ik_compiles():
 def test_without_numba_a_first_call_raises_instead_of_loading_it_on_that_thread_only():
     code = (
         "import sys, threading\n"
-        "from core.lazyjit import njit, without_numba, NeedsNumba, loaded\n"
+        "from drumtutor.core.compiled.lazyjit import njit, without_numba, NeedsNumba, loaded\n"
         "@njit(cache=False)\n"
         "def f(x):\n    return x + 1\n"
         "try:\n"

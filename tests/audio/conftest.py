@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from core.kit.files import load_kit
+from drumtutor.core.kit.files import load_kit
 
 from .helpers import write_impulse_wav
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from core.audio.samples import Sound, sound_from_array
-from core.audio.wav import wav_bytes
+from drumtutor.core.audio.samples import Sound, sound_from_array
+from drumtutor.core.audio.wav import wav_bytes
 
 RATE = 44100
 

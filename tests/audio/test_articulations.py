@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.audio.mixer import HALF_END_S, VoiceBank
-from core.audio.render import render, render_events
-from core.audio.schedule import Score
-from core.song.model import Block, Note, Song
-from core.timeline import strokes
+from drumtutor.core.audio.mixer import HALF_END_S, VoiceBank
+from drumtutor.core.audio.render import render, render_events
+from drumtutor.core.audio.schedule import Score
+from drumtutor.core.song.model import Block, Note, Song
+from drumtutor.core.timeline.strokes import strokes
 
 from .conftest import impulse_amp
 from .helpers import onsets
@@ -108,7 +108,7 @@ def test_open_half_closed_ring_and_choke(default_kit):
 
 
 def test_state_voices_follow_their_rows(default_kit):
-    from core.song.model import RowSettings
+    from drumtutor.core.song.model import RowSettings
 
     song = song_with({("hihat/bow", 0): Note(100, hihat="open"), ("snare/head", 8): Note(100)})
     song.rows["hihat/bow"] = RowSettings(mute=True)

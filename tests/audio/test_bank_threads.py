@@ -10,9 +10,9 @@ import time
 
 import numpy as np
 
-from core.audio.mixer import VoiceBank
-from core.audio.samples import sound_from_array
-from core.audio.schedule import METRONOME_ACCENT, METRONOME_BEAT, ensure_metronome
+from drumtutor.core.audio.mixer import VoiceBank
+from drumtutor.core.audio.samples import sound_from_array
+from drumtutor.core.audio.schedule import METRONOME_ACCENT, METRONOME_BEAT, ensure_metronome
 
 RATE = 44100
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.audio.mixer import MAX_VOICES, Events, Mixer, VoiceBank
+from drumtutor.core.audio.mixer import MAX_VOICES, Events, Mixer, VoiceBank
 
 from .helpers import RATE, S, constant, impulse, onsets
 

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.audio.mixer import MAX_VOICES, Mixer, VoiceBank
-from core.audio.render import render, render_to_wav, write_wav
-from core.audio.schedule import Score
-from core.song.files import load_song
+from drumtutor.core.audio.mixer import MAX_VOICES, Mixer, VoiceBank
+from drumtutor.core.audio.render import render, render_to_wav, write_wav
+from drumtutor.core.audio.schedule import Score
+from drumtutor.core.song.files import load_song
 
 from .helpers import RATE, S, constant, impulse
 
@@ -28,7 +28,7 @@ def busy_bank(seed: int = 3) -> tuple[VoiceBank, list]:
     b = VoiceBank(RATE)
     for k in range(8):
         noise = rng.uniform(-0.3, 0.3, 1500 + 700 * k).astype(np.float32)
-        from core.audio.samples import sound_from_array
+        from drumtutor.core.audio.samples import sound_from_array
         b.add_hitpoint(f"p{k}/x", [(1, 64, sound_from_array(noise, RATE)),
                                    (65, 128, impulse(0.2, 900))])
     closes = b.group_id("g")
@@ -112,7 +112,7 @@ def test_failed_stream_leaves_the_old_file(tmp_path):
 
 
 def test_render_audio_cli_does_not_load_numba(tmp_path):
-    code = ("import sys; from core.cli import main; "
+    code = ("import sys; from drumtutor.cli import main; "
             f"rc = main(['render-audio', {str(ROOT / 'songs' / 'rock-beat.toml')!r}, '-o', "
             f"{str(tmp_path / 'o.wav')!r}]); "
             "assert rc == 0; assert 'numba' not in sys.modules, 'numba loaded'")

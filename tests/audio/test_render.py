@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from core.audio.mixer import Mixer, VoiceBank
-from core.audio.render import render, render_events
-from core.audio.schedule import Score
-from core.song.model import Block, Note, RowSettings, Song
-from core.timeline import strokes
+from drumtutor.core.audio.mixer import Mixer, VoiceBank
+from drumtutor.core.audio.render import render, render_events
+from drumtutor.core.audio.schedule import Score
+from drumtutor.core.song.model import Block, Note, RowSettings, Song
+from drumtutor.core.timeline.strokes import strokes
 
 from .conftest import impulse_amp, make_impulse_kit
 from .helpers import onsets
@@ -200,7 +200,7 @@ def test_render_covers_the_whole_song_and_the_tails(default_kit):
 
 
 def test_deterministic_bytes_through_the_cli(tmp_path):
-    from core.cli import main
+    from drumtutor.cli import main
 
     root = __import__("pathlib").Path(__file__).resolve().parents[2]
     a, b = tmp_path / "a.wav", tmp_path / "b.wav"
@@ -215,7 +215,7 @@ def test_deterministic_bytes_through_the_cli(tmp_path):
 
 
 def test_cli_bad_input_is_one_line(tmp_path, capsys):
-    from core.cli import main
+    from drumtutor.cli import main
 
     root = __import__("pathlib").Path(__file__).resolve().parents[2]
     song = str(root / "songs" / "rock-beat.toml")
@@ -246,7 +246,7 @@ def test_progress_reports_and_changes_nothing(default_kit):
 
 
 def test_output_stage_is_linear_below_the_knee_and_never_clips():
-    from core.audio.render import KNEE, MASTER_GAIN, to_output
+    from drumtutor.core.audio.render import KNEE, MASTER_GAIN, to_output
 
     x = np.linspace(-4, 4, 20001, dtype=np.float32)[:, None].repeat(2, axis=1)
     y = to_output(x)[:, 0].astype(np.float64)
@@ -260,8 +260,8 @@ def test_output_stage_is_linear_below_the_knee_and_never_clips():
 
 
 def test_demo_songs_render_without_errors_or_clipping():
-    from core.audio.render import to_output
-    from core.song.files import load_song
+    from drumtutor.core.audio.render import to_output
+    from drumtutor.core.song.files import load_song
 
     root = __import__("pathlib").Path(__file__).resolve().parents[2]
     for path in sorted((root / "songs").glob("*.toml")):

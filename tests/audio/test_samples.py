@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.audio import samples
-from core.audio.mixer import VoiceBank
-from core.audio.samples import load_sound
-from core.errors import AudioError
-from core.kit.files import load_kit
+from drumtutor.core.audio import samples
+from drumtutor.core.audio.mixer import VoiceBank
+from drumtutor.core.audio.samples import load_sound
+from drumtutor.core.base.errors import AudioError
+from drumtutor.core.kit.files import load_kit
 
 ROOT = Path(__file__).resolve().parents[2]
 SNARE = ROOT / "kits" / "default-sounds" / "snare-head-3.wav"
@@ -58,7 +58,7 @@ def test_resampled_to_48k():
 
 
 def test_stereo_file_keeps_its_channels(tmp_path):
-    from core.audio.wav import wav_bytes
+    from drumtutor.core.audio.wav import wav_bytes
 
     x = np.zeros((100, 2), np.float32)
     x[0] = (0.5, -0.25)
@@ -122,7 +122,7 @@ def test_a_corrupt_sound_is_reported_and_the_rest_of_the_kit_loads(tmp_path):
 
 
 def test_cli_warns_and_renders_the_rest(tmp_path, capsys):
-    from core.cli import main
+    from drumtutor.cli import main
 
     kit_path = tmp_path / "k.toml"
     shutil.copy(ROOT / "kits" / "default.toml", kit_path)

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.audio import synth
-from core.audio.samples import load_sound
+from drumtutor.core.audio import synth
+from drumtutor.core.audio.samples import load_sound
 
 ROOT = Path(__file__).resolve().parents[2]
 SOUNDS = ROOT / "kits" / "default-sounds"

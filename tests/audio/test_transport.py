@@ -7,13 +7,13 @@ import time
 import numpy as np
 import pytest
 
-from core.audio import output as output_mod
-from core.audio.mixer import VoiceBank
-from core.audio.output import NO_DEVICE_NOTICE, AudioOutput
-from core.audio.render import render
-from core.audio.schedule import Score
-from core.timeline import strokes
-from core.transport import Transport
+from drumtutor.core.audio import output as output_mod
+from drumtutor.core.audio.mixer import VoiceBank
+from drumtutor.core.audio.output import NO_DEVICE_NOTICE, AudioOutput
+from drumtutor.core.audio.render import render
+from drumtutor.core.audio.schedule import Score
+from drumtutor.core.audio.transport import Transport
+from drumtutor.core.timeline.strokes import strokes
 
 from .helpers import onsets
 from .test_render import song_of
@@ -182,7 +182,7 @@ def test_no_alsa_noise_reaches_the_terminal():
     """Probing the real backends on a machine without a card prints nothing on fd 2."""
     code = (
         "import time\n"
-        "from core.audio.output import AudioOutput\n"
+        "from drumtutor.core.audio.output import AudioOutput\n"
         "import numpy as np\n"
         "out = AudioOutput(lambda n: np.zeros((n, 2), np.float32), notify=print)\n"
         "out.start(); time.sleep(0.2); out.close()\n"
@@ -252,8 +252,8 @@ def test_loop_with_count_in_and_metronome_equals_offline(rock):
 
 
 def test_rows_and_tempo_checks(rock):
-    from core.errors import SongError
-    from core.song.model import RowSettings
+    from drumtutor.core.base.errors import SongError
+    from drumtutor.core.song.model import RowSettings
 
     bank, score, song = rock
     song.rows["snare/head"] = RowSettings(mute=True)
@@ -311,7 +311,7 @@ def test_set_song_drops_a_loop_on_a_block_that_is_gone(rock, default_kit):
 
 
 def test_an_idle_transport_holds_no_numba_and_plays_the_same_samples(tmp_path):
-    """Where the kernel was not built ahead of time (core/aot.py), the live mixer
+    """Where the kernel was not built ahead of time (drumtutor/core/compiled/aot.py), the live mixer
     starts on numpy and switches to numba's kernel once it has loaded in the background,
     at the first play; the samples are the kernel's either way (docs/decisions/0013)."""
     import subprocess
@@ -321,10 +321,10 @@ def test_an_idle_transport_holds_no_numba_and_plays_the_same_samples(tmp_path):
     root = Path(__file__).resolve().parents[2]
     code = (
         "import sys, numpy as np\n"
-        "from core.song.files import load_song\n"
-        "from core.transport import Transport\n"
-        "from core.audio import mixer as M\n"
-        "from core import aot\n"
+        "from drumtutor.core.song.files import load_song\n"
+        "from drumtutor.core.audio.transport import Transport\n"
+        "from drumtutor.core.audio import mixer as M\n"
+        "from drumtutor.core.compiled import aot\n"
         "aot._loaded['mix_block'] = None\n"  # as in a checkout where it could not be built
         f"song, kit = load_song({str(root / 'songs' / 'rock-beat.toml')!r})\n"
         "t = Transport.for_song(kit, song, output=False)\n"

@@ -9,7 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from core.render.encode.detect import Answers, cell_size, choose, parse_answers, query_terminal
+from drumtutor.core.render.encode.detect import (
+    Answers,
+    cell_size,
+    choose,
+    parse_answers,
+    query_terminal,
+)
 
 RECORDED = json.loads((Path(__file__).parent / "data" / "terminal-answers.json").read_text())
 
@@ -47,7 +53,7 @@ def test_kitty_places_by_unicode_placeholders_from_0_28_else_directly():
                                                          False),
     ("Konsole 23.08.1", False), (None, False), ("", False)])
 def test_which_terminals_draw_placeholders(version, drawn):
-    from core.render.encode.kitty import placeholders_supported
+    from drumtutor.core.render.encode.kitty import placeholders_supported
 
     assert placeholders_supported(version) is drawn
     answers = Answers(True, (62,), (9, 18), None, version)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from core.render.encode import kitty, sixel, sixel_np
+from drumtutor.core.render.encode import kitty, sixel, sixel_np
 from tests.encode.decoders import kitty_commands, kitty_images, sixel_image, tmux_unwrap
 
 
@@ -106,7 +106,7 @@ def test_kitty_in_tmux_passthrough(rendered):
 
 # ---- half-blocks ---------------------------------------------------------------------
 def test_halfblocks_decode_to_the_frame_at_six_bits(rendered):
-    from tui.halfblock import UPPER_HALF, HalfBlockEncoder
+    from drumtutor.tui.halfblock import UPPER_HALF, HalfBlockEncoder
 
     strips = HalfBlockEncoder().strips(rendered)
     h, w = rendered.shape[:2]

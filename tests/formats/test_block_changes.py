@@ -9,9 +9,9 @@ from fractions import Fraction
 import mido
 import pytest
 
-from core.formats import groovescribe, midi, musicxml
-from core.song.model import Block, Meter, Note, Song
-from core.timeline import strokes
+from drumtutor.core.formats import groovescribe, midi, musicxml
+from drumtutor.core.song.model import Block, Meter, Note, Song
+from drumtutor.core.timeline.strokes import strokes
 from tests.model.test_blocks import sectioned
 
 

@@ -8,9 +8,9 @@ import urllib.parse
 
 import pytest
 
-from core.formats import groovescribe
-from core.song.files import load_song
-from core.song.model import Block, Meter, Note, Song
+from drumtutor.core.formats import groovescribe
+from drumtutor.core.song.files import load_song
+from drumtutor.core.song.model import Block, Meter, Note, Song
 from tests.conftest import ROOT
 
 from .test_midi import flat
@@ -53,7 +53,7 @@ def canonical_song() -> Song:
 
 
 def test_song_out_and_back_is_the_same(default_kit):
-    from core.song.rules import song_violations
+    from drumtutor.core.song.rules import song_violations
 
     song = canonical_song()
     assert song_violations(default_kit, song) == []
@@ -114,7 +114,7 @@ def test_planned_stickings_name_a_hand_for_every_stick_stroke():
 def test_bad_groove_is_one_line(tmp_path, arg, message):
     bad = tmp_path / "g.txt"
     bad.write_text(arg)
-    r = subprocess.run([sys.executable, "-m", "core.cli", "import", str(bad), "-o",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(bad), "-o",
                         str(tmp_path / "o.toml")], cwd=ROOT, capture_output=True, text=True,
                        check=False)
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
@@ -122,13 +122,13 @@ def test_bad_groove_is_one_line(tmp_path, arg, message):
 
 
 def test_cli_export_then_import_url(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "core.cli", "export-groove",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "export-groove",
                         str(ROOT / "songs" / "rock-beat.toml")], cwd=ROOT, capture_output=True,
                        text=True, check=True)
     url = r.stdout.strip()
     assert url.startswith("https://www.mikeslessons.com/gscribe?TimeSig=4/4")
     out = tmp_path / "r.toml"
-    r = subprocess.run([sys.executable, "-m", "core.cli", "import", url, "-o", str(out)],
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", url, "-o", str(out)],
                        cwd=ROOT, capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     song, _ = load_song(out)
@@ -165,7 +165,7 @@ def test_a_groove_of_32nds_and_triplets_keeps_every_note(default_kit):
     stays (28 were left out when off-grid notes were dropped), each at most a tick away."""
     import pytest
 
-    from core.formats import midi
+    from drumtutor.core.formats import midi
     from tests.formats.test_midi import GMD
 
     path = next((p for p in GMD if "rock_105" in p.name), None)

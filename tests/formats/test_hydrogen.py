@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.audio.mixer import VoiceBank
-from core.audio.render import render_to_wav
-from core.audio.schedule import Score
-from core.formats import h2kit, h2song
-from core.formats.h2common import HydrogenError, role_of
-from core.kit.files import load_kit, save_kit
-from core.song.files import load_song, save_song
+from drumtutor.core.audio.mixer import VoiceBank
+from drumtutor.core.audio.render import render_to_wav
+from drumtutor.core.audio.schedule import Score
+from drumtutor.core.formats import h2kit, h2song
+from drumtutor.core.formats.h2common import HydrogenError, role_of
+from drumtutor.core.kit.files import load_kit, save_kit
+from drumtutor.core.song.files import load_song, save_song
 from tests.conftest import ROOT
 
 H2 = Path("/usr/share/hydrogen/data")
@@ -165,7 +165,7 @@ def test_hostile_or_broken_xml_is_one_line(tmp_path, xml, message):
     d.mkdir()
     (d / "drumkit.xml").write_text(xml)
     out = tmp_path / "k.toml"
-    r = subprocess.run([sys.executable, "-m", "core.cli", "import", str(d), "-o", str(out)],
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(d), "-o", str(out)],
                        cwd=ROOT, capture_output=True, text=True, check=False)
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
     assert not out.exists()
@@ -192,7 +192,7 @@ def test_every_hydrogen_kit_imports_and_plays(xml, tmp_path):
     imp.close()
     kit = load_kit(out)
     # One stroke on every hitpoint that has a sound, a 1/8 apart: each one sounds.
-    from core.song.model import Block, Note, Song
+    from drumtutor.core.song.model import Block, Note, Song
 
     sounding = [r.id for r in kit.hitpoints() if r.hitpoint.levels]
     assert sounding
@@ -254,7 +254,7 @@ def test_the_kit_beside_the_song_is_never_replaced_unasked(tmp_path):
     kit.write_text("the user's own kit")
 
     def imp(*extra):
-        return subprocess.run([sys.executable, "-m", "core.cli", "import", str(song), "-o",
+        return subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(song), "-o",
                                str(out), *extra], cwd=ROOT, capture_output=True, text=True,
                               check=False)
     r = imp()
@@ -281,7 +281,7 @@ def test_a_song_whose_sequence_is_unusable_is_one_line(tmp_path, pattern, bars, 
     src = tmp_path / "bad.h2song"
     src.write_text(xml)
     out = tmp_path / "s.toml"
-    r = subprocess.run([sys.executable, "-m", "core.cli", "import", str(src), "-o", str(out),
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(src), "-o", str(out),
                         "--kit", str(ROOT / "kits" / "default.toml")],
                        cwd=ROOT, capture_output=True, text=True, check=False, timeout=120)
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
@@ -306,7 +306,7 @@ def hand_kit(folder: Path) -> Path:
 
 
 def test_hand_percussion_becomes_toms_placed_beside_each_other(tmp_path):
-    from core.kit import placement
+    from drumtutor.core.kit import placement
 
     imp = h2kit.read(hand_kit(tmp_path / "Hands"))
     kit = imp.kit
@@ -331,7 +331,7 @@ def test_hand_percussion_becomes_toms_placed_beside_each_other(tmp_path):
     save_kit(kit, out)
     imp.close()
     back = load_kit(out)
-    from core.song.model import Block, Note, Song
+    from drumtutor.core.song.model import Block, Note, Song
 
     sounding = [r.id for r in back.hitpoints() if r.hitpoint.levels]
     song = Song(title="t", tempo=120.0, blocks=[
@@ -369,7 +369,7 @@ def test_more_toms_than_the_default_kit_are_added_where_they_fit(tmp_path):
 def test_the_cowbell_hangs_where_the_drummer_reaches_it(tmp_path):
     """Not behind the kick (the kick's own cowbell mount is out of reach): on a clamp on a
     cymbal stand, clear of the other parts, its hitpoint within reach of a shoulder."""
-    from core.kit import placement
+    from drumtutor.core.kit import placement
 
     imp = h2kit.read(small_kit(tmp_path / "Tiny"))
     kit = imp.kit

@@ -9,10 +9,10 @@ import sys
 import mido
 import pytest
 
-from core.formats import midi
-from core.formats.midifile import OutNote, write
-from core.song.files import load_song, save_song
-from core.song.model import Block, Meter, Note, Song
+from drumtutor.core.formats import midi
+from drumtutor.core.formats.midifile import OutNote, write
+from drumtutor.core.song.files import load_song, save_song
+from drumtutor.core.song.model import Block, Meter, Note, Song
 from tests.conftest import ROOT, TESTDATA
 
 GMD = sorted((TESTDATA / "gmd").glob("*.mid")) if (TESTDATA / "gmd").is_dir() else []
@@ -78,7 +78,7 @@ def demo_song() -> Song:
 
 
 def test_export_then_import_gives_the_same_song(default_kit, tmp_path):
-    from core.song.rules import song_violations
+    from drumtutor.core.song.rules import song_violations
 
     song = demo_song()
     assert song_violations(default_kit, song) == []
@@ -229,7 +229,7 @@ def test_bad_midi_is_a_one_line_error(tmp_path, content, message):
     bad = tmp_path / "bad.mid"
     bad.write_bytes(content)
     out = tmp_path / "out.toml"
-    r = subprocess.run([sys.executable, "-m", "core.cli", "import", str(bad), "-o", str(out)],
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(bad), "-o", str(out)],
                        cwd=ROOT, capture_output=True, text=True, check=False)
     assert r.returncode == 1 and r.stdout == ""
     assert r.stderr.count("\n") == 1 and message in r.stderr and str(bad) in r.stderr
@@ -239,13 +239,13 @@ def test_bad_midi_is_a_one_line_error(tmp_path, content, message):
 @pytest.mark.skipif(not GMD, reason="../shared/testdata/gmd is absent")
 def test_cli_import_and_export_round(tmp_path):
     song_path = tmp_path / "groove.toml"
-    r = subprocess.run([sys.executable, "-m", "core.cli", "import", str(GMD[0]), "-o",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(GMD[0]), "-o",
                         str(song_path)], cwd=ROOT, capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     assert "quantisation to the 1/32 grid" in r.stdout and "median" in r.stdout
     song, kit = load_song(song_path)
     mid = tmp_path / "groove.mid"
-    r = subprocess.run([sys.executable, "-m", "core.cli", "export-midi", str(song_path), "-o",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "export-midi", str(song_path), "-o",
                         str(mid)], cwd=ROOT, capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     back, report = midi.read(mid, kit)

@@ -10,9 +10,9 @@ from fractions import Fraction
 
 import pytest
 
-from core.formats import musicxml
-from core.song.files import load_song
-from core.song.model import Block, Meter, Note, Song
+from drumtutor.core.formats import musicxml
+from drumtutor.core.song.files import load_song
+from drumtutor.core.song.model import Block, Meter, Note, Song
 from tests.conftest import ROOT
 
 music21 = pytest.importorskip("music21")
@@ -72,7 +72,7 @@ def articulated() -> Song:
 
 
 def test_articulated_song_parses_back(default_kit, tmp_path):
-    from core.song.rules import song_violations
+    from drumtutor.core.song.rules import song_violations
 
     song = articulated()
     assert song_violations(default_kit, song) == []
@@ -102,7 +102,7 @@ def test_demo_songs_parse_back_with_planned_stickings(name, tmp_path):
     song, kit = load_song(ROOT / "songs" / f"{name}.toml")
     out = tmp_path / "d.musicxml"
     if name == "shuffle":  # once through the command line
-        r = subprocess.run([sys.executable, "-m", "core.cli", "export-musicxml",
+        r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "export-musicxml",
                             str(ROOT / "songs" / f"{name}.toml"), "-o", str(out)], cwd=ROOT,
                            capture_output=True, text=True, check=False)
         assert r.returncode == 0, r.stderr

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from core.errors import HanimError
-from core.hanim import canonical_name, humanoid_from_string, load_humanoid
+from drumtutor.core.base.errors import HanimError
+from drumtutor.core.hanim import canonical_name, humanoid_from_string, load_humanoid
 
 H = "#VRML V2.0 utf8\n"
 

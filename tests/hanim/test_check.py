@@ -1,10 +1,10 @@
-"""core.hanim.check.describe on small files and on bad input."""
+"""drumtutor.core.hanim.check.describe on small files and on bad input."""
 from __future__ import annotations
 
 import pytest
 
-from core.errors import HanimError
-from core.hanim.check import check, describe
+from drumtutor.core.base.errors import HanimError
+from drumtutor.core.hanim.check import check, describe
 
 H = "#VRML V2.0 utf8\n"
 

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.hanim import drummer as D
-from core.hanim.check import describe
-from core.hanim.drummer import DRUMMER_DIR, DRUMMER_PATH, load_default_drummer
-from core.hanim.drummer.generate import drummer_files
+from drumtutor.core.hanim import drummer as D
+from drumtutor.core.hanim.check import describe
+from drumtutor.core.hanim.drummer import DRUMMER_DIR, DRUMMER_PATH, load_default_drummer
+from drumtutor.core.hanim.drummer.generate import drummer_files
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.cli import main
-from core.errors import HanimError
-from core.hanim.synthetic import write_full_humanoid
-from core.motion.check import check_performance
-from core.motion.figure import default_figure, load_figure
-from core.motion.performance import Performance
-from core.motion.rig import DrummerRig
-from core.song.files import load_song
+from drumtutor.cli import main
+from drumtutor.core.base.errors import HanimError
+from drumtutor.core.hanim.synthetic import write_full_humanoid
+from drumtutor.core.motion.check import check_performance
+from drumtutor.core.motion.figure import default_figure, load_figure
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.rig import DrummerRig
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 HANIM = ROOT.parent / "shared" / "testdata" / "hanim"
@@ -163,7 +163,7 @@ def test_app_derives_the_performance_with_the_figure():
     """The app's derive thread builds the performance of the --drummer figure."""
     import threading
 
-    from tui.derive import Deriver, Job
+    from drumtutor.tui.derive import Deriver, Job
 
     fig = load_figure(_shared("nancy_h-anim.wrl"))
     song, kit = load_song(SONGS[0])
@@ -180,8 +180,8 @@ def test_app_derives_the_performance_with_the_figure():
 
 def test_a_figure_in_a_t_pose_is_refused(tmp_path):
     """The default limits are about the zero pose's axes: arms held out are refused."""
-    from core.hanim.drumming import fit_for_drumming
-    from core.hanim.loader import load_humanoid
+    from drumtutor.core.hanim.drumming import fit_for_drumming
+    from drumtutor.core.hanim.loader import load_humanoid
 
     h = load_humanoid(write_full_humanoid(tmp_path / "f", limits=False))
     for s, sx in (("l", 1.0), ("r", -1.0)):

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from core.errors import HanimError
-from core.hanim import humanoid_from_string
-from core.hanim import mesh as geo
+from drumtutor.core.base.errors import HanimError
+from drumtutor.core.hanim import humanoid_from_string
+from drumtutor.core.hanim import mesh as geo
 
 H = "#VRML V2.0 utf8\n"
 

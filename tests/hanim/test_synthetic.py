@@ -1,8 +1,8 @@
 """The synthetic full-LOA humanoid: the reader on the 70-90+ joint case."""
 from __future__ import annotations
 
-from core.hanim import load_humanoid
-from core.hanim.synthetic import SPINE, write_full_humanoid
+from drumtutor.core.hanim import load_humanoid
+from drumtutor.core.hanim.synthetic import SPINE, write_full_humanoid
 
 
 def test_full_humanoid_loads(tmp_path) -> None:

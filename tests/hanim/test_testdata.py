@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.hanim import load_humanoid
-from core.hanim.check import describe
+from drumtutor.core.hanim import load_humanoid
+from drumtutor.core.hanim.check import describe
 
 DATA = Path(__file__).resolve().parents[2].parent / "shared" / "testdata" / "hanim"
 pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="shared testdata absent")

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.errors import HanimError
-from core.hanim.vrml import Node, load_vrml, parse_string
+from drumtutor.core.base.errors import HanimError
+from drumtutor.core.hanim.vrml import Node, load_vrml, parse_string
 
 H = "#VRML V2.0 utf8\n"
 
@@ -280,8 +280,8 @@ def test_mangled_files_give_only_hanim_errors() -> None:
     """Random truncations and corruptions: a HanimError or a result, never a traceback."""
     import random
 
-    from core.hanim import humanoid_from_string
-    from core.hanim.drummer import DRUMMER_DIR
+    from drumtutor.core.hanim import humanoid_from_string
+    from drumtutor.core.hanim.drummer import DRUMMER_DIR
 
     texts = [(DRUMMER_DIR / "drummer.wrl").read_text()[:12000],
              (DRUMMER_DIR / "segments" / "l_hand.wrl").read_text()[:6000]]

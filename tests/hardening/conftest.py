@@ -17,7 +17,7 @@ DEFAULT_SONG = ROOT / "songs" / "rock-beat.toml"
 @pytest.fixture
 def kit_copy(tmp_path, default_kit):
     """The default kit saved as tmp/project/kits/k.toml (with k-sounds/), and its text."""
-    from core.kit.files import save_kit
+    from drumtutor.core.kit.files import save_kit
 
     kits = tmp_path / "project" / "kits"
     kits.mkdir(parents=True)  # saves never create folders
@@ -51,7 +51,7 @@ def cli(*args, cwd=None, env=None, timeout=120):
     """``drumtutor ARGS`` as a subprocess: (exit code, stdout, stderr)."""
     e = dict(os.environ)
     e.update(env or {})
-    p = subprocess.run([sys.executable, "-m", "core.cli", *map(str, args)], check=False, cwd=cwd or ROOT,
+    p = subprocess.run([sys.executable, "-m", "drumtutor.cli", *map(str, args)], check=False, cwd=cwd or ROOT,
                        capture_output=True, text=True, timeout=timeout, env=e)
     return p.returncode, p.stdout, p.stderr
 

@@ -39,7 +39,7 @@ class Workspace:
         self.kit_path = kits / "fuzz.toml"
         self.song_path = self.root / "songs" / "fuzz.toml"
         # the drummer's segments, so the real drummer.wrl seed resolves its Inline files
-        shutil.copytree(ROOT / "core" / "hanim" / "drummer" / "segments",
+        shutil.copytree(ROOT / "drumtutor" / "core" / "hanim" / "drummer" / "segments",
                         self.root / "segments")
         self.wrl_path = self.root / "fuzz.wrl"
         self._kit = None
@@ -50,7 +50,7 @@ class Workspace:
     @property
     def default_kit(self):
         if self._kit is None:
-            from core.kit.files import load_kit
+            from drumtutor.core.kit.files import load_kit
 
             self._kit = load_kit(ROOT / "kits" / "default.toml")
         return self._kit
@@ -60,14 +60,14 @@ class Workspace:
 
 
 def target_kit(ws: Workspace, data: bytes) -> None:
-    from core.kit.files import load_kit_report
+    from drumtutor.core.kit.files import load_kit_report
 
     ws.kit_path.write_bytes(data)
     load_kit_report(ws.kit_path)
 
 
 def target_song(ws: Workspace, data: bytes) -> None:
-    from core.song.files import load_song_report
+    from drumtutor.core.song.files import load_song_report
 
     ws.song_path.write_bytes(data)
     # against the default kit (as the app checks a song against the open kit): the song
@@ -77,21 +77,21 @@ def target_song(ws: Workspace, data: bytes) -> None:
 
 def target_song_with_kit(ws: Workspace, data: bytes) -> None:
     """The song reader following the song's own ``kit = ...`` path."""
-    from core.song.files import load_song_report
+    from drumtutor.core.song.files import load_song_report
 
     ws.song_path.write_bytes(data)
     load_song_report(ws.song_path)
 
 
 def target_vrml(ws: Workspace, data: bytes) -> None:
-    from core.hanim.loader import load_humanoid
+    from drumtutor.core.hanim.loader import load_humanoid
 
     ws.wrl_path.write_bytes(data)
     load_humanoid(ws.wrl_path)
 
 
 def target_sample(ws: Workspace, data: bytes) -> None:
-    from core.audio.samples import clear_cache, load_sound
+    from drumtutor.core.audio.samples import clear_cache, load_sound
 
     suffix = {b"RIFF": ".wav", b"fLaC": ".flac", b"OggS": ".ogg"}.get(data[:4], ".mp3")
     p = ws.root / f"fuzz{suffix}"
@@ -101,7 +101,7 @@ def target_sample(ws: Workspace, data: bytes) -> None:
 
 
 def target_midi(ws: Workspace, data: bytes) -> None:
-    from core.formats.midi import read
+    from drumtutor.core.formats.midi import read
 
     p = ws.root / "fuzz.mid"
     p.write_bytes(data)
@@ -109,7 +109,7 @@ def target_midi(ws: Workspace, data: bytes) -> None:
 
 
 def target_hydrogen_kit(ws: Workspace, data: bytes) -> None:
-    from core.formats.h2kit import read
+    from drumtutor.core.formats.h2kit import read
 
     p = ws.root / "h2" / "Tiny" / "drumkit.xml"
     p.write_bytes(data)
@@ -117,7 +117,7 @@ def target_hydrogen_kit(ws: Workspace, data: bytes) -> None:
 
 
 def target_hydrogen_song(ws: Workspace, data: bytes) -> None:
-    from core.formats.h2song import read
+    from drumtutor.core.formats.h2song import read
 
     p = ws.root / "fuzz.h2song"
     p.write_bytes(data)
@@ -125,7 +125,7 @@ def target_hydrogen_song(ws: Workspace, data: bytes) -> None:
 
 
 def target_groovescribe(ws: Workspace, data: bytes) -> None:
-    from core.formats.groovescribe import read
+    from drumtutor.core.formats.groovescribe import read
 
     read(data.decode("utf-8", "replace"), ws.default_kit)
 
@@ -145,7 +145,7 @@ TARGETS: dict[str, Callable[[Workspace, bytes], None]] = {
 
 def run_one(target: Callable[[Workspace, bytes], None], ws: Workspace,
             data: bytes) -> tuple[str, BaseException | None]:
-    from core.errors import DrumtutorError
+    from drumtutor.core.base.errors import DrumtutorError
 
     try:
         target(ws, data)
@@ -220,8 +220,8 @@ def _seeds(reader: str) -> list[bytes]:
             pass
         return real + _HOSTILE_SONGS
     if reader == "vrml":
-        seg = sorted((ROOT / "core" / "hanim" / "drummer" / "segments").glob("*.wrl"))
-        real = [(ROOT / "core" / "hanim" / "drummer" / "drummer.wrl").read_bytes()]
+        seg = sorted((ROOT / "drumtutor" / "core" / "hanim" / "drummer" / "segments").glob("*.wrl"))
+        real = [(ROOT / "drumtutor" / "core" / "hanim" / "drummer" / "drummer.wrl").read_bytes()]
         real += [p.read_bytes() for p in seg[:6]]
         import gzip
 
@@ -235,8 +235,8 @@ def _seeds(reader: str) -> list[bytes]:
     if reader == "midi":
         import tempfile as tf
 
-        from core.formats.midi import write
-        from core.song.files import load_song
+        from drumtutor.core.formats.midi import write
+        from drumtutor.core.song.files import load_song
 
         real = [p.read_bytes() for p in sorted(GMD.glob("*.mid"))[:3]] if GMD.is_dir() else []
         with tf.TemporaryDirectory() as d:
@@ -254,8 +254,8 @@ def _seeds(reader: str) -> list[bytes]:
             else []
         return [_tiny_h2song()] + real + _HOSTILE_XML
     if reader == "groovescribe":
-        from core.formats.groovescribe import write
-        from core.song.files import load_song
+        from drumtutor.core.formats.groovescribe import write
+        from drumtutor.core.song.files import load_song
 
         real = []
         for name in ("rock-beat", "shuffle", "waltz", "funk-16ths"):

@@ -11,17 +11,18 @@ import sys
 
 import pytest
 
-from core import paths, recovery
-from core.loading import open_song_or_kit
+from drumtutor.core.base import paths
+from drumtutor.core.edit import recovery
+from drumtutor.core.edit.loading import open_song_or_kit
 from tests.tui.conftest import SIZE, make_app, wait_until
 
 
 @pytest.fixture(autouse=True)
 def _offer_own(monkeypatch):
     # Both runs (the one that dies, the next start) happen in this one test process.
-    import tui.recovery
+    import drumtutor.tui.recovery
 
-    monkeypatch.setattr(tui.recovery, "OFFER_OWN", True)
+    monkeypatch.setattr(drumtutor.tui.recovery, "OFFER_OWN", True)
 
 
 def _open(song_file):
@@ -50,7 +51,7 @@ async def test_signal_with_unsaved_edits_then_recovery_at_next_start(song_file, 
         await pilot.pause()
         # written at once: a SIGKILL after the SIGTERM (a shutdown) loses nothing
         assert list(paths.recovery_dir().glob("*.json"))
-        if sig == signal.SIGTERM:  # the app asks, as ctrl+q does (tui/files.py)
+        if sig == signal.SIGTERM:  # the app asks, as ctrl+q does (drumtutor/tui/files.py)
             assert "SIGTERM" in str(app.screen.query_one("Label").render())
     if sig == signal.SIGHUP:
         assert app.return_code == 128 + sig
@@ -95,7 +96,7 @@ async def test_discard_removes_the_recovery_and_keeps_the_file(song_file):
 
 
 async def test_autosave_after_idle_seconds(song_file, monkeypatch):
-    import tui.recovery as tr
+    import drumtutor.tui.recovery as tr
 
     monkeypatch.setattr(tr, "IDLE_S", 0.3)
     app = _open(song_file)
@@ -157,12 +158,12 @@ async def test_kit_editor_load_of_a_hostile_kit_keeps_the_app(song_file, tmp_pat
         assert app.is_running and app.doc.revision == rev, app.message
         assert "huge.toml: invalid TOML: a number is too long" in app.message
         # any exception out of a load: one line, the app runs on
-        import tui.files
+        import drumtutor.tui.files
 
         def explode(*a, **k):
             raise RuntimeError("decoder\nexploded")
 
-        monkeypatch.setattr(tui.files, "load_kit_report", explode)
+        monkeypatch.setattr(drumtutor.tui.files, "load_kit_report", explode)
         await pilot.press("o")
         await pilot.pause()
         await pilot.press(*"huge.toml", "enter")
@@ -220,7 +221,7 @@ async def test_outside_sound_asks_and_shows_the_path(song_file, tmp_path, monkey
 
 
 async def test_import_that_raises_anything_keeps_the_app(song_file, tmp_path, monkeypatch):
-    import tui.importer
+    import drumtutor.tui.importer
 
     mid = tmp_path / "x.mid"
     mid.write_bytes(b"MThd")
@@ -228,11 +229,11 @@ async def test_import_that_raises_anything_keeps_the_app(song_file, tmp_path, mo
     def explode(*a, **k):
         raise ValueError("mido\ncould not")
 
-    monkeypatch.setattr(tui.importer, "_song", explode)
+    monkeypatch.setattr(drumtutor.tui.importer, "_song", explode)
     app = _open(song_file)
     async with app.run_test(size=SIZE) as pilot:
         rev = app.doc.revision
-        tui.importer.run(app, str(mid), mid)
+        drumtutor.tui.importer.run(app, str(mid), mid)
         await pilot.pause()
         assert app.is_running and app.doc.revision == rev
         assert app.message == f"{mid}: mido\\ncould not"

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from core.kit.files import KitFileError, load_kit, load_kit_report, save_kit
-from core.song.files import OutsideKit, load_song, load_song_report
+from drumtutor.core.kit.files import KitFileError, load_kit, load_kit_report, save_kit
+from drumtutor.core.song.files import OutsideKit, load_song, load_song_report
 
 from .conftest import DEFAULT_SONG, assert_one_line_error, cli, secret, with_sound
 
@@ -171,15 +171,15 @@ def test_a_link_to_a_kit_outside_counts_as_outside(kit_copy, tmp_path):
 
 
 def test_the_programs_own_kit_is_always_allowed(tmp_path):
-    from core import paths
+    from drumtutor.core.base import paths
 
     song = _song_with_kit(tmp_path / "x" / "y" / "z", str(paths.DEFAULT_KIT))
     load_song(song)
 
 
 def test_vrml_inline_outside_the_opened_files_folder_is_refused(tmp_path):
-    from core.errors import HanimError
-    from core.hanim.vrml import load_vrml
+    from drumtutor.core.base.errors import HanimError
+    from drumtutor.core.hanim.vrml import load_vrml
 
     outside = tmp_path / "outside.wrl"
     outside.write_text("#VRML V2.0 utf8\nGroup {}\n")
@@ -204,7 +204,7 @@ def test_vrml_inline_outside_the_opened_files_folder_is_refused(tmp_path):
 
 
 def test_the_shipped_drummer_still_loads():
-    from core.hanim.drummer import DRUMMER_PATH
-    from core.hanim.loader import load_humanoid
+    from drumtutor.core.hanim.drummer import DRUMMER_PATH
+    from drumtutor.core.hanim.loader import load_humanoid
 
     assert load_humanoid(DRUMMER_PATH).joints

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from core import limits
+from drumtutor.core.base import limits
 
 from .conftest import DEFAULT_SONG, ROOT, assert_one_line_error, cli, with_sound
 
@@ -50,7 +50,7 @@ def test_newline_in_user_data_is_escaped(tmp_path):
 
 
 def test_control_characters_in_a_message_are_escaped():
-    from core.errors import DrumtutorError
+    from drumtutor.core.base.errors import DrumtutorError
 
     e = DrumtutorError("bad\nvalue \x1b[2J", "a\nb.toml", "x\ry")
     assert str(e) == "a\\nb.toml: x\\ry: bad\\nvalue \\x1b[2J"
@@ -158,8 +158,8 @@ def test_long_sample_is_refused(tmp_path):
 
     import numpy as np
 
-    from core.audio.samples import load_sound
-    from core.errors import AudioError
+    from drumtutor.core.audio.samples import load_sound
+    from drumtutor.core.base.errors import AudioError
 
     p = tmp_path / "long.wav"
     with wave.open(str(p), "wb") as w:
@@ -180,7 +180,7 @@ def test_too_large_toml_is_refused_before_reading(tmp_path):
 
 
 def test_a_copy_has_a_size_cap(tmp_path):
-    from core import confine
+    from drumtutor.core.base import confine
 
     big = tmp_path / "big.wav"
     with open(big, "wb") as fh:
@@ -191,8 +191,8 @@ def test_a_copy_has_a_size_cap(tmp_path):
 
 
 def test_kit_edits_keep_within_the_limits(default_kit):
-    from core.kit import ops
-    from core.kit.model import Hitpoint
+    from drumtutor.core.kit import ops
+    from drumtutor.core.kit.model import Hitpoint
 
     kit = default_kit
     n = len(kit.part("snare").hitpoints)
@@ -203,8 +203,8 @@ def test_kit_edits_keep_within_the_limits(default_kit):
 
 
 def test_an_unexpected_exception_in_a_command_is_still_one_line(monkeypatch, capsys):
-    import core.cli.timeline as tl
-    from core.cli import main
+    import drumtutor.cli.timeline as tl
+    from drumtutor.cli import main
 
     def boom(args):
         raise RuntimeError("line one\nline two")

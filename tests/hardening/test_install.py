@@ -29,11 +29,11 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
           "-w", dist, ROOT], cwd=tmp_path)
     (wheel,) = dist.glob("drumtutor-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    for must in ("core/_data/kits/default.toml", "core/_data/kits/default-sounds/kick-1.wav",
-                 "core/_data/songs/rock-beat.toml", "core/hanim/drummer/drummer.wrl"):
+    for must in ("drumtutor/_data/kits/default.toml", "drumtutor/_data/kits/default-sounds/kick-1.wav",
+                 "drumtutor/_data/songs/rock-beat.toml", "drumtutor/core/hanim/drummer/drummer.wrl"):
         assert must in names, must
-    # The kernels compiled ahead of time (setup.py, core/aot.py): a wheel for this platform.
-    assert [n for n in names if n.startswith("core/_aot_") and n.endswith(".so")], names
+    # The kernels compiled ahead of time (setup.py, drumtutor/core/compiled/aot.py): a wheel for this platform.
+    assert [n for n in names if n.startswith("drumtutor/core/compiled/_aot_") and n.endswith(".so")], names
     assert "-py3-none-any" not in wheel.name, wheel.name
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", "--without-pip", venv], cwd=tmp_path)
@@ -49,11 +49,11 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
     env["DRUMTUTOR_HOME"] = str(tmp_path / "home")
     env["DRUMTUTOR_AUDIO"] = "null"
-    where = _run([py, "-c", "import core.paths as p; print(p.INSTALLED, p.DEFAULT_SONG)"],
+    where = _run([py, "-c", "import drumtutor.core.base.paths as p; print(p.INSTALLED, p.DEFAULT_SONG)"],
                  cwd=anywhere, env=env).split()
     assert where[0] == "True" and where[1].startswith(str(purelib)), where
     song = Path(where[1])
-    cli = [py, "-m", "core.cli"]
+    cli = [py, "-m", "drumtutor.cli"]
     out = _run([*cli, "check", song], cwd=anywhere, env=env)
     assert "ok: song 'Rock beat'" in out
     out = _run([*cli, "timeline", song], cwd=anywhere, env=env)
@@ -66,9 +66,9 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     # argument types would fall back to numba with a warning: an error here).
     no_numba = {**env, "DRUMTUTOR_CACHE": "off"}
     _run([py, "-W", "error::RuntimeWarning", "-c",
-          ("import sys\nfrom core.cli import main\n"
+          ("import sys\nfrom drumtutor.cli import main\n"
            f"assert main(['check-motion', {str(song)!r}]) == 0\n"
-           "from core import aot\n"
+           "from drumtutor.core.compiled import aot\n"
            "assert aot.kernel('solve_frames') and aot.kernel('mix_block')\n"
            "assert 'numba' not in sys.modules, 'numba loaded'\n")], cwd=anywhere, env=no_numba)
     # Without a file the app opens the packaged default song (text form without a terminal).

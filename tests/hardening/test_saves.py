@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from core.atomic import SaveError, clean_stale_temps, write_text_atomic
-from core.kit.files import load_kit, save_kit
+from drumtutor.core.base.atomic import SaveError, clean_stale_temps, write_text_atomic
+from drumtutor.core.kit.files import load_kit, save_kit
 
 from .conftest import DEFAULT_KIT, ROOT, assert_one_line_error, cli
 
@@ -81,8 +81,8 @@ def test_disk_full_during_a_save_keeps_the_old_kit(tmp_path, default_kit):
 def test_disk_full_during_render_audio_and_gif(tmp_path):
     import numpy as np
 
-    from core.errors import DrumtutorError
-    from core.render.video import encode_gif
+    from drumtutor.core.base.errors import DrumtutorError
+    from drumtutor.core.render.video import encode_gif
 
     with small_disk(tmp_path, "256k") as disk:
         rc, o, e = cli("render-audio", ROOT / "songs" / "rock-beat.toml", "-o", disk / "x.wav")
@@ -125,7 +125,7 @@ def test_stale_temp_files_are_cleaned_at_the_next_save(tmp_path):
 _SAVER = r"""
 import copy, sys
 from pathlib import Path
-from core.kit.files import load_kit, save_kit
+from drumtutor.core.kit.files import load_kit, save_kit
 kit = load_kit(sys.argv[1])
 out = Path(sys.argv[2])
 print("ready", flush=True)

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.ik.skeleton import Chain, Skeleton
-from core.ik.synthetic import bench_arm, humanoid
+from drumtutor.core.ik.skeleton import Chain, Skeleton
+from drumtutor.core.ik.synthetic import bench_arm, humanoid
 
 TESTDATA = Path(__file__).resolve().parents[2].parent / "shared" / "testdata" / "hanim"
 

@@ -4,14 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.ik import FrameSolver, Goal, Skeleton, solve, solve_batch, solve_frames
+from drumtutor.core.ik import FrameSolver, Goal, Skeleton, solve, solve_batch, solve_frames
 
 from .conftest import random_reachable
 
 
 @pytest.fixture(scope="module")
 def drummer() -> Skeleton:
-    from core.hanim.drummer import load_default_drummer
+    from drumtutor.core.hanim.drummer import load_default_drummer
 
     return Skeleton.from_humanoid(load_default_drummer())
 
@@ -45,7 +45,7 @@ HITPOINTS = {
 
 @pytest.mark.parametrize("method", ["hybrid", "dls", "ccd"])
 def test_seated_drummer_reaches_every_drum_with_both_sticks(drummer, method):
-    from core.ik.seating import seat
+    from drumtutor.core.motion.sitting import seat
 
     sp = seat(drummer, 0.55, np.array([-0.15, 0.08, 0.62]), np.array([0.30, 0.08, 0.55]))
     for side in ("l", "r"):

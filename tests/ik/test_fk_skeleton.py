@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from core.ik.fk import euler_to_matrix
-from core.ik.skeleton import RootTransform, Skeleton
+from drumtutor.core.ik.fk import euler_to_matrix
+from drumtutor.core.ik.skeleton import RootTransform, Skeleton
 
 from .conftest import TESTDATA
 
@@ -65,7 +65,7 @@ def test_real_humanoid_zero_pose(name, joints):
     path = TESTDATA / name
     if not path.exists():
         pytest.skip("../shared/testdata is absent")
-    from core.hanim import load_humanoid
+    from drumtutor.core.hanim import load_humanoid
 
     h = load_humanoid(path)
     skel = Skeleton.from_humanoid(h)

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.ik.seating import seat
-from core.ik.skeleton import Skeleton
+from drumtutor.core.ik.skeleton import Skeleton
+from drumtutor.core.motion.sitting import seat
 
 # Pedal points (toe tips) in the kit frame: the default kit's kick / hi-hat pedal hitpoints
 # as the kit file has them now (close to the stool), and a roomier set-up.
@@ -14,8 +14,8 @@ ROOMY = (np.array([-0.15, 0.08, 0.62]), np.array([0.30, 0.08, 0.55]))
 
 
 def _drummer_skeletons():
-    from core.hanim.drummer import load_default_drummer
-    from core.ik.synthetic import humanoid
+    from drumtutor.core.hanim.drummer import load_default_drummer
+    from drumtutor.core.ik.synthetic import humanoid
 
     h = load_default_drummer()
     return {"drummer": Skeleton.from_humanoid(h),

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.ik.skeleton import RootTransform
-from core.ik.solver import Goal, solve, solve_batch
-from core.ik.synthetic import FOREARM, UPPER_ARM
+from drumtutor.core.ik.skeleton import RootTransform
+from drumtutor.core.ik.solver import Goal, solve, solve_batch
+from drumtutor.core.ik.synthetic import FOREARM, UPPER_ARM
 
 from .conftest import random_reachable
 
@@ -187,7 +187,7 @@ def test_bad_goals_raise(arm_limited):
 def test_without_ik_refuses_to_solve_on_that_thread_only(arm_limited):
     import threading
 
-    from core.ik.solver import FrameSolver, IKNotHere, without_ik
+    from drumtutor.core.ik.solver import FrameSolver, IKNotHere, without_ik
 
     ch = arm_limited.chain("shoulder", "tip")
     target = random_reachable(arm_limited, ch, 1, seed=4)[0]

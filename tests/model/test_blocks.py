@@ -10,12 +10,12 @@ import tomllib
 import numpy as np
 import pytest
 
-from core.document import KEEP, AddBlock, Document, EditRefused, SetBlock, SetMeter
-from core.errors import Problems
-from core.song.files import load_song, parse_song, save_song, song_to_toml
-from core.song.model import Block, Meter, Note, Song
-from core.tempomap import TempoMap, played_tempos
-from core.timeline import length_seconds, strokes
+from drumtutor.core.base.errors import Problems
+from drumtutor.core.edit.document import KEEP, AddBlock, Document, EditRefused, SetBlock, SetMeter
+from drumtutor.core.song.files import load_song, parse_song, save_song, song_to_toml
+from drumtutor.core.song.model import Block, Meter, Note, Song
+from drumtutor.core.timeline.strokes import length_seconds, strokes
+from drumtutor.core.timeline.tempomap import TempoMap, played_tempos
 from tests.conftest import ROOT
 
 
@@ -95,7 +95,7 @@ def test_saved_and_reopened_identical(default_kit, tmp_path):
     kits = tmp_path / "kits"
     kits.mkdir()
     default_kit.path = None
-    from core.kit.files import save_kit
+    from drumtutor.core.kit.files import save_kit
 
     save_kit(default_kit, kits / "default.toml")
     song = sectioned()
@@ -185,7 +185,7 @@ def test_tempo_map_inverse_and_loops():
 
 
 def test_planner_strength_follows_each_beat_of_the_block():
-    from core.motion.planner import _subdivision_strong
+    from drumtutor.core.motion.planner import _subdivision_strong
 
     # A 6/8 bar of eighths (12 ticks apart): each dotted-quarter beat starts strong (R L R
     # R L R), where counting from the song's first tick would make the 4th eighth weak.
@@ -210,9 +210,9 @@ def _onsets(audio: np.ndarray, rate: int) -> list[int]:
 
 
 def test_metronome_clicks_follow_each_blocks_meter_and_tempo(default_kit):
-    from core.audio.mixer import VoiceBank
-    from core.audio.render import render
-    from core.audio.schedule import METRONOME_ACCENT, Program, Score
+    from drumtutor.core.audio.mixer import VoiceBank
+    from drumtutor.core.audio.render import render
+    from drumtutor.core.audio.schedule import METRONOME_ACCENT, Program, Score
 
     rate = 44100
     song = sectioned()

@@ -10,16 +10,16 @@ from pathlib import Path
 
 import pytest
 
-from core.kit.files import KitFileError, kit_to_toml, load_kit, load_kit_report, save_kit
-from core.kit.ops import mirror_kit
-from core.song.files import SongFileError, load_song, save_song, song_to_toml
+from drumtutor.core.kit.files import KitFileError, kit_to_toml, load_kit, load_kit_report, save_kit
+from drumtutor.core.kit.ops import mirror_kit
+from drumtutor.core.song.files import SongFileError, load_song, save_song, song_to_toml
 
 ROOT = Path(__file__).resolve().parents[2]
 KIT = ROOT / "kits" / "default.toml"
 
 
 def drumtutor(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "core.cli", *map(str, args)],
+    return subprocess.run([sys.executable, "-m", "drumtutor.cli", *map(str, args)],
                           capture_output=True, text=True, cwd=cwd or ROOT, timeout=120, check=False)
 
 
@@ -245,7 +245,7 @@ def test_cli_usage_and_help():
 
 def test_run_entry_point_shows_kit_and_song():
     r = subprocess.run([str(ROOT / ".venv" / "bin" / "drumtutor")] if (
-        ROOT / ".venv" / "bin" / "drumtutor").exists() else [sys.executable, "-m", "core.cli"],
+        ROOT / ".venv" / "bin" / "drumtutor").exists() else [sys.executable, "-m", "drumtutor.cli"],
         capture_output=True, text=True, cwd=ROOT, timeout=120, check=False)
     assert r.returncode == 0, r.stderr
     assert "snare/head" in r.stdout and "Rock beat" in r.stdout
@@ -280,7 +280,7 @@ def test_saved_files_get_normal_permissions(tmp_path, default_kit):
 
 
 def test_graphics_option_without_a_file():
-    from core.cli import _positional_words
+    from drumtutor.cli import _positional_words
 
     assert _positional_words(["--graphics", "none"]) == []
     assert _positional_words(["songs/x.toml", "--graphics", "none"]) == ["songs/x.toml"]
@@ -290,8 +290,8 @@ def test_graphics_option_without_a_file():
 
 
 def test_missing_kit_asks_where_it_is(tmp_path):
-    from core.cli.app import ask_for_kit
-    from core.song.files import MissingKit
+    from drumtutor.cli.app import ask_for_kit
+    from drumtutor.core.song.files import MissingKit
 
     p = _song(tmp_path, GOOD_SONG.replace("{kit}", "gone/kit.toml"))
     with pytest.raises(MissingKit) as exc:
@@ -312,7 +312,7 @@ def test_missing_kit_asks_where_it_is(tmp_path):
 
 def test_a_save_never_creates_a_missing_folder(tmp_path, rock_song):
     """A typo in a folder name is an error that names the folder, and leaves nothing."""
-    from core.atomic import SaveError
+    from drumtutor.core.base.atomic import SaveError
 
     song, kit = rock_song
     target = tmp_path / "no-such-folder" / "deeper" / "rock.toml"
@@ -325,8 +325,8 @@ def test_a_song_names_a_shipped_kit_so_it_keeps_it_wherever_either_moves(tmp_pat
     """Saved outside the program's folder, a song on the default kit names it
     ``drumtutor:kits/default.toml`` (not a path into this checkout or a virtual environment,
     which breaks when either moves); the song file can then move and still finds its kit."""
-    from core import paths
-    from core.song.files import kit_reference
+    from drumtutor.core.base import paths
+    from drumtutor.core.song.files import kit_reference
 
     song, kit = rock_song
     (tmp_path / "a").mkdir()
@@ -350,7 +350,7 @@ def test_a_shipped_kit_name_that_leaves_the_kits_is_one_line(tmp_path, ref):
     bad = tmp_path / "bad.toml"
     bad.write_text(f'format_version = 2\ntitle = "t"\nkit = "{ref}"\nmeter = "4/4"\n'
                    'tempo = 100\n[[blocks]]\nlength = 32\n')
-    r = subprocess.run([sys.executable, "-m", "core.cli", "check", str(bad)], cwd=ROOT,
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check", str(bad)], cwd=ROOT,
                        capture_output=True, text=True, check=False, timeout=60)
     said = r.stdout + r.stderr  # check lists its problems on stdout
     assert r.returncode == 1 and said.count("\n") == 1, said

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from core.errors import DrumtutorError
-from core.kit.files import load_kit
-from core.song.files import load_song
+from drumtutor.core.base.errors import DrumtutorError
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 KIT = ROOT / "kits" / "default.toml"

@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from core.kit import ops
-from core.kit.catalog import default_catalog
-from core.kit.model import Hitpoint, Kit
-from core.kit.ops import KitEditError
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.catalog import default_catalog
+from drumtutor.core.kit.model import Hitpoint, Kit
+from drumtutor.core.kit.ops import KitEditError
 
 
 def test_catalog_has_every_part_type_of_the_spec():

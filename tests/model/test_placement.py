@@ -1,15 +1,15 @@
 """A new part lands where it fits: a third and a fourth rack tom on the default kit, clear
 of every other part (by the catalog's shapes and by the collision shapes of
-core/motion/collide.py), within the drummer's reach, and played in a fill."""
+drumtutor/core/motion/collide.py), within the drummer's reach, and played in a fill."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from core.document import AddPart, Document
-from core.kit import ops, placement
-from core.kit.files import load_kit, save_kit
-from core.song.model import Block, Meter, Note, Song
+from drumtutor.core.edit.document import AddPart, Document
+from drumtutor.core.kit import ops, placement
+from drumtutor.core.kit.files import load_kit, save_kit
+from drumtutor.core.song.model import Block, Meter, Note, Song
 from tests.conftest import ROOT
 
 DEFAULT = ROOT / "kits" / "default.toml"
@@ -32,8 +32,8 @@ def kit4():
 
 
 def _collide_solids(kit, part_id):
-    """core.motion.collide's shapes of a part, as placement solids (capsules as tubes)."""
-    from core.motion.collide import CYLINDER, kit_shapes
+    """drumtutor.core.motion.collide's shapes of a part, as placement solids (capsules as tubes)."""
+    from drumtutor.core.motion.collide import CYLINDER, kit_shapes
 
     out = []
     for s in kit_shapes(kit):
@@ -55,7 +55,7 @@ def test_third_and_fourth_rack_tom_overlap_nothing(kit4):
     assert [o for o in placement.overlaps(kit, 0.0) if new & {o[0], o[1]}] == []
     # The collision model the motion checks use: every shape of the new toms is clear of
     # every shape of every other part but its own carrier.
-    from core.motion.collide import kit_shapes
+    from drumtutor.core.motion.collide import kit_shapes
 
     others = {s.part for s in kit_shapes(kit)} - new - {"_throne"}
     for tom in toms:
@@ -71,7 +71,7 @@ def test_third_and_fourth_rack_tom_overlap_nothing(kit4):
 
 
 def test_the_drummer_reaches_the_new_toms(kit4):
-    from core.motion.plan import reach_table
+    from drumtutor.core.motion.plan import reach_table
 
     kit, toms, _ = kit4
     table = reach_table(kit)
@@ -132,8 +132,8 @@ def fill_song() -> tuple[dict, dict]:
 
 @pytest.mark.slow
 def test_check_motion_on_a_fill_over_the_new_toms(kit4, tmp_path):
-    from core.motion.check import check_performance
-    from core.motion.performance import Performance
+    from drumtutor.core.motion.check import check_performance
+    from drumtutor.core.motion.performance import Performance
 
     kit, toms, _ = kit4
     groove, fill = fill_song()

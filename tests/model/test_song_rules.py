@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from core.document import (
+from drumtutor.core.base.errors import DrumtutorError
+from drumtutor.core.edit.document import (
     AddBlock,
     AddPart,
     CopyBlock,
@@ -22,10 +23,9 @@ from core.document import (
     SetTempo,
     StrikeCell,
 )
-from core.errors import DrumtutorError
-from core.song.model import Block, Song
-from core.song.rules import check_note
-from core.timeline import strokes
+from drumtutor.core.song.model import Block, Song
+from drumtutor.core.song.rules import check_note
+from drumtutor.core.timeline.strokes import strokes
 
 
 @pytest.fixture

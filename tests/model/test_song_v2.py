@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from core.document import Document, EditRefused, SetMeter, SetNote
-from core.song.files import load_song, save_song, song_to_toml
-from core.song.model import GRACE_LEADS, Block, Meter, Song
-from core.song.rules import check_note
-from core.timeline import strokes
+from drumtutor.core.edit.document import Document, EditRefused, SetMeter, SetNote
+from drumtutor.core.song.files import load_song, save_song, song_to_toml
+from drumtutor.core.song.model import GRACE_LEADS, Block, Meter, Song
+from drumtutor.core.song.rules import check_note
+from drumtutor.core.timeline.strokes import strokes
 from tests.conftest import ROOT
 
 KIT = ROOT / "kits" / "default.toml"

@@ -1,4 +1,4 @@
-"""The on-disk cache of performances and reach tables (core.motion.cached, core.diskcache):
+"""The on-disk cache of performances and reach tables (drumtutor.core.motion.cached, drumtutor.core.base.diskcache):
 a performance read back equals the one built, array for array; check-motion prints the
 same with and without it and, read back, never loads numba; an entry that is corrupt,
 tampered with, foreign or not the user's is ignored (rebuilt), never trusted."""
@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import diskcache
-from core.motion import cached
-from core.motion import plan as P
-from core.motion.performance import Performance
-from core.song.files import load_song
+from drumtutor.core.base import diskcache
+from drumtutor.core.motion import cached
+from drumtutor.core.motion import plan as P
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 SONG = ROOT / "songs" / "tom-fill.toml"
@@ -158,7 +158,7 @@ def test_reach_table_cached_on_disk(cache, monkeypatch):
     table = P.reach_table(kit)
     assert len(_entries(cache, cached.REACH)) == 1
     P._REACH_CACHE.clear()
-    from core.motion import arms
+    from drumtutor.core.motion import arms
 
     monkeypatch.setattr(arms.ArmPlanner, "reach", lambda self, *a: pytest.fail("recomputed"))
     assert P.reach_table(kit) == table
@@ -167,12 +167,12 @@ def test_reach_table_cached_on_disk(cache, monkeypatch):
 
 def test_check_motion_same_output_cached_and_numba_free(tmp_path):
     env = dict(os.environ, DRUMTUTOR_CACHE=str(tmp_path / "cache"))
-    cmd = [sys.executable, "-m", "core.cli", "check-motion", str(SONG), "--json"]
+    cmd = [sys.executable, "-m", "drumtutor.cli", "check-motion", str(SONG), "--json"]
     off = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True,
                          env=dict(env, DRUMTUTOR_CACHE="off")).stdout
     first = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True,
                            env=env).stdout
-    code = ("import sys, io, contextlib; from core.cli import main; b = io.StringIO()\n"
+    code = ("import sys, io, contextlib; from drumtutor.cli import main; b = io.StringIO()\n"
             "with contextlib.redirect_stdout(b): rc = main(sys.argv[1:])\n"
             "assert 'numba' not in sys.modules, 'numba loaded'\n"
             "sys.stdout.write(b.getvalue()); sys.exit(rc)")
@@ -180,7 +180,7 @@ def test_check_motion_same_output_cached_and_numba_free(tmp_path):
                             cwd=ROOT, capture_output=True, text=True, env=env, check=False)
     assert second.returncode == 0, second.stderr
     assert off == first == second.stdout
-    timeline = [sys.executable, "-m", "core.cli", "timeline", str(SONG), "--json"]
+    timeline = [sys.executable, "-m", "drumtutor.cli", "timeline", str(SONG), "--json"]
     tl_off = subprocess.run(timeline, cwd=ROOT, capture_output=True, text=True, check=True,
                             env=dict(env, DRUMTUTOR_CACHE="off")).stdout
     subprocess.run(timeline, cwd=ROOT, capture_output=True, check=True, env=env)
@@ -191,7 +191,7 @@ def test_check_motion_same_output_cached_and_numba_free(tmp_path):
 
 
 def test_a_figure_from_a_file_is_cached_by_its_content(cache, monkeypatch):
-    from core.motion.figure import load_figure
+    from drumtutor.core.motion.figure import load_figure
 
     nancy = ROOT.parent / "shared" / "testdata" / "hanim" / "nancy_h-anim.wrl"
     if not nancy.is_file():
@@ -207,7 +207,7 @@ def test_a_figure_from_a_file_is_cached_by_its_content(cache, monkeypatch):
 
 
 def test_the_default_drummer_read_back_equals_the_parsed_one(cache):
-    from core.motion import figure as F
+    from drumtutor.core.motion import figure as F
 
     built = F._build_default_figure()
     first = cached.default_figure(F._build_default_figure)  # parses and stores

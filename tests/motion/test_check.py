@@ -1,4 +1,4 @@
-"""check-motion's measurements (core.motion.check, core.cli.check_motion): collisions at
+"""check-motion's measurements (drumtutor.core.motion.check, drumtutor.cli.check_motion): collisions at
 every frame with their pair and time, the hand over the surface, tip and joint speeds,
 thigh clearance, and ``--strict``."""
 from __future__ import annotations
@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.kit import ops
-from core.motion.check import CHECK_FPS, breaches, check_performance
-from core.motion.performance import Performance
-from core.song.files import load_song
+from drumtutor.core.kit import ops
+from drumtutor.core.motion.check import CHECK_FPS, breaches, check_performance
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 OLD_STROKE_KEYS = {"time", "hitpoint", "kind", "limb", "velocity", "tip_error_m",
@@ -117,7 +117,7 @@ def test_strict_thresholds(change, breached):
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "core.cli", "check-motion", *args],
+    return subprocess.run([sys.executable, "-m", "drumtutor.cli", "check-motion", *args],
                           capture_output=True, text=True, timeout=300, cwd=ROOT, check=False)
 
 

@@ -1,4 +1,4 @@
-"""The collision model (core.motion.collide): exact distances on hand-placed shapes, the
+"""The collision model (drumtutor.core.motion.collide): exact distances on hand-placed shapes, the
 pairs that touch by design left out, and what it finds on the default drummer at the
 default kit."""
 from __future__ import annotations
@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.kit.files import load_kit
-from core.motion import collide as C
-from core.motion.performance import Performance
-from core.motion.rig import DrummerRig
-from core.song.files import load_song
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.motion import collide as C
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.rig import DrummerRig
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -194,7 +194,7 @@ CULL_NEAR = 0.08  # m: pairs nearer than this at rest are compared
 def test_the_mirrored_kit_gives_the_mirrored_figures():
     """At rest on the left-handed mirror of the kit every pair measures what its mirror
     image measures on the default kit: the model's sides are the drummer's."""
-    from core.kit.ops import mirror_kit
+    from drumtutor.core.kit.ops import mirror_kit
 
     kit, rig, model = default_setup()
     lefty = mirror_kit(kit)

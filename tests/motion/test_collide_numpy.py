@@ -1,4 +1,4 @@
-"""The collision model's numpy kernels (core.motion.collide_np, used while numba is not
+"""The collision model's numpy kernels (drumtutor.core.motion.collide_np, used while numba is not
 loaded) give the numba kernels' numbers bit for bit: forward kinematics of every frame,
 the capsules' ends, every pair's penetration and the per-group deepest pairs, on demo
 songs with tip, rim and cymbal-edge strokes."""
@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import lazyjit
-from core.ik import fk
-from core.motion import collide
-from core.motion.check import GROUPS, _crossing_pairs, _limb_pairs, collision_model
-from core.motion.performance import Performance
-from core.song.files import load_song
+from drumtutor.core.compiled import lazyjit
+from drumtutor.core.ik import fk
+from drumtutor.core.motion import collide
+from drumtutor.core.motion.check import GROUPS, _crossing_pairs, _limb_pairs, collision_model
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -63,7 +63,7 @@ def test_numpy_kernels_equal_numba(song_name, numpy_paths):
 def test_segment_distance_branches_equal_numba(numpy_paths):
     """Degenerate segments (points), parallel ones and the clamped ends, against the
     numba function one pair at a time."""
-    from core.motion import collide_np
+    from drumtutor.core.motion import collide_np
 
     lazyjit.materialize()
     rng = np.random.default_rng(7)
@@ -78,7 +78,7 @@ def test_segment_distance_branches_equal_numba(numpy_paths):
 
 
 def test_forward_batch_equals_kernel():
-    from core.motion.figure import default_figure
+    from drumtutor.core.motion.figure import default_figure
 
     lazyjit.materialize()
     sk = default_figure().skel

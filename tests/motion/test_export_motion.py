@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.cli import main
+from drumtutor.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SONG = ROOT / "songs" / "rock-beat.toml"
@@ -185,7 +185,7 @@ def test_bvh_of_other_figures_matches_their_json(tmp_path, which):
         if not fig.is_file():
             pytest.skip("dork absent")
     else:
-        from core.hanim.synthetic import write_full_humanoid
+        from drumtutor.core.hanim.synthetic import write_full_humanoid
 
         fig = write_full_humanoid(tmp_path / "s", height=1.6, limits=False)
     bvh_path, js = tmp_path / "m.bvh", tmp_path / "m.json"

@@ -6,6 +6,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+PKG = ROOT / "drumtutor"
 
 
 def imported(path: Path) -> set[str]:
@@ -25,18 +26,18 @@ def offenders(files, forbidden: tuple[str, ...]) -> list[str]:
 
 
 def test_timeline_is_below_motion():
-    assert offenders([ROOT / "core" / "timeline.py"],
-                     ("core.motion", "core.render", "core.audio", "core.cli", "tui")) == []
+    assert offenders(sorted((PKG / "core" / "timeline").glob("*.py")),
+                     ("drumtutor.core.motion", "drumtutor.core.render", "drumtutor.core.audio", "drumtutor.cli", "drumtutor.tui")) == []
 
 
 def test_motion_is_below_render_audio_and_the_front_ends():
-    files = sorted((ROOT / "core" / "motion").glob("*.py"))
+    files = sorted((PKG / "core" / "motion").glob("*.py"))
     assert files
-    assert offenders(files, ("core.render", "core.audio", "core.cli", "tui", "textual")) == []
+    assert offenders(files, ("drumtutor.core.render", "drumtutor.core.audio", "drumtutor.cli", "drumtutor.tui", "textual")) == []
 
 
 def test_models_are_below_the_timeline():
-    files = [*sorted((ROOT / "core" / "kit").glob("*.py")),
-             *sorted((ROOT / "core" / "song").glob("*.py"))]
-    assert offenders(files, ("core.timeline", "core.motion", "core.render", "core.audio",
-                             "core.cli", "tui")) == []
+    files = [*sorted((PKG / "core" / "kit").glob("*.py")),
+             *sorted((PKG / "core" / "song").glob("*.py"))]
+    assert offenders(files, ("drumtutor.core.timeline", "drumtutor.core.motion", "drumtutor.core.render", "drumtutor.core.audio",
+                             "drumtutor.cli", "drumtutor.tui")) == []

@@ -13,15 +13,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.document import Document, SetNote, SetTempo
-from core.kit.files import load_kit
-from core.kit.ops import mirror_kit
-from core.motion import drums
-from core.motion.check import check_performance
-from core.motion.performance import Performance
-from core.motion.rig import DrummerRig
-from core.song.files import load_song
-from core.song.model import Block, Note, Song
+from drumtutor.core.edit.document import Document, SetNote, SetTempo
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.kit.ops import mirror_kit
+from drumtutor.core.motion import drums
+from drumtutor.core.motion.check import check_performance
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.rig import DrummerRig
+from drumtutor.core.song.files import load_song
+from drumtutor.core.song.model import Block, Note, Song
 
 ROOT = Path(__file__).resolve().parents[2]
 SONGS = sorted((ROOT / "songs").glob("*.toml"))
@@ -44,7 +44,7 @@ def test_every_demo_is_played_cleanly(song_path, tempo, lefty):
     if song_path.stem == "tom-fill" and tempo == 60:
         # The fill's sticking puts the left hand on the floor tom (far right) a moment
         # before and after the right hand's crash (far left): the arms cross there, the
-        # right over the left (core/motion/reroute.py); at 60 BPM the two still touch in
+        # right over the left (drumtutor/core/motion/reroute.py); at 60 BPM the two still touch in
         # one frame.
         pytest.xfail("tom fill at 60 BPM: L back from the floor tom under R, one frame touching")
     perf = Performance.build(kit, song, tempo, rig=rig)
@@ -64,7 +64,7 @@ def test_every_demo_is_played_cleanly(song_path, tempo, lefty):
 
 
 def test_check_motion_cli_json():
-    r = subprocess.run([sys.executable, "-m", "core.cli", "check-motion",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check-motion",
                         str(ROOT / "songs" / "rock-beat.toml"), "--json", "--tempo", "150"],
                        capture_output=True, text=True, timeout=300, cwd=ROOT, check=False)
     assert r.returncode == 0, r.stderr
@@ -75,7 +75,7 @@ def test_check_motion_cli_json():
         assert key in first
     assert doc["summary"]["strokes"] == len(doc["strokes"]) > 40
     assert doc["summary"]["unreachable"] == 0
-    table = subprocess.run([sys.executable, "-m", "core.cli", "check-motion",
+    table = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check-motion",
                             str(ROOT / "songs" / "waltz.toml")],
                            capture_output=True, text=True, timeout=300, cwd=ROOT, check=False)
     assert table.returncode == 0 and "max error" in table.stdout
@@ -320,7 +320,7 @@ def test_a_block_with_its_own_tempo_times_its_strokes_by_it():
     """Quarter notes on the snare at 120 BPM, then a block at 60 BPM: the slow block's
     downstrokes are its own sixteenths (capped at the longest downstroke), as the same
     quarters are in a song at 60 BPM; the first block's stay those of 120 BPM."""
-    from core.motion.arms import MAX_DOWN
+    from drumtutor.core.motion.arms import MAX_DOWN
 
     kit, rig = kit_and_rig(False)
     quarters = {("snare/head", s): Note(100) for s in (0, 8, 16, 24)}
@@ -345,7 +345,7 @@ def test_the_hand_under_a_crossing_is_not_pulled_back_behind_the_body():
     elbow hangs along the leaning trunk (~9 cm behind the shoulder in the kit's frame: the
     trunk's own 18° lean) and is not pulled 20 cm behind it (23.8 cm at 4.43 s before the
     trunk turned toward the crash; 18.6 cm since)."""
-    from core.motion.collide import forward_many
+    from drumtutor.core.motion.collide import forward_many
 
     kit, rig = kit_and_rig(False)
     song, _ = load_song(ROOT / "songs" / "tom-fill.toml", kit)

@@ -9,12 +9,12 @@ import copy
 
 import pytest
 
-from core.document import Document, SetNote, SetTempo
-from core.kit import ops
-from core.motion.plan import planned_strokes
-from core.motion.planner import plan, unreachable_strokes
-from core.song.model import Block, Song
-from core.timeline import strokes
+from drumtutor.core.edit.document import Document, SetNote, SetTempo
+from drumtutor.core.kit import ops
+from drumtutor.core.motion.plan import planned_strokes
+from drumtutor.core.motion.planner import plan, unreachable_strokes
+from drumtutor.core.song.model import Block, Song
+from drumtutor.core.timeline.strokes import strokes
 
 
 def make(kit, tempo, notes):

@@ -1,7 +1,7 @@
 """The quality matrix of issue 9 ("Done when"): every demo song at 40 BPM, at its own tempo
 and at 200 BPM, on the default kit, its left-handed mirror and four kits edited by catalog
 operations (ride far right and high; hi-hat 16 cm lower; snare 10 cm closer; a second
-crash on the left), measured by check-motion (core.motion.check) at every frame:
+crash on the left), measured by check-motion (drumtutor.core.motion.check) at every frame:
 
 * no collision deeper than 5 mm (drummer, sticks and kit, any pair),
 * every tip stroke's hand above the surface it strikes,
@@ -25,12 +25,12 @@ from pathlib import Path
 
 import pytest
 
-from core.kit import ops
-from core.kit.files import load_kit
-from core.motion.check import THRESHOLDS, check_performance
-from core.motion.performance import Performance
-from core.motion.rig import DrummerRig
-from core.song.files import load_song
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.motion.check import THRESHOLDS, check_performance
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.rig import DrummerRig
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -1,4 +1,4 @@
-"""The drummer adapts the sitting to the kit (core.motion.seating): legs clear of stand
+"""The drummer adapts the sitting to the kit (drumtutor.core.motion.seating): legs clear of stand
 legs, shells and hardware; the kit, throne included, never moved; a clear default left as
 it was."""
 from __future__ import annotations
@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.ik.seating import seat
-from core.kit import ops
-from core.kit.files import load_kit, save_kit
-from core.motion.collide import LEG_PARTS, CollisionModel
-from core.motion.rig import PEDAL_TRAVEL, DrummerRig, _pedal_points
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.files import load_kit, save_kit
+from drumtutor.core.motion.collide import LEG_PARTS, CollisionModel
+from drumtutor.core.motion.rig import PEDAL_TRAVEL, DrummerRig, _pedal_points
+from drumtutor.core.motion.sitting import seat
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -92,7 +92,7 @@ def test_check_motion_on_a_65cm_snare_reports_the_thighs_clear(tmp_path):
     save_kit(kit, tmp_path / "low-snare.toml")
     for wav in (ROOT / "kits").glob("*-sounds"):
         (tmp_path / wav.name).symlink_to(wav)
-    r = subprocess.run([sys.executable, "-m", "core.cli", "check-motion", "--json", "--kit",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check-motion", "--json", "--kit",
                         str(tmp_path / "low-snare.toml"), str(ROOT / "songs" / "jazz-ride.toml")],
                        check=False, capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert r.returncode == 0, r.stderr

@@ -12,15 +12,15 @@ from pathlib import Path
 
 import pytest
 
-from core.document import Document, SetNote, SetTempo
-from core.kit import ops
-from core.kit.files import load_kit, save_kit
-from core.motion.performance import Performance
-from core.motion.plan import planned_strokes, stroke_key
-from core.motion.planner import unreachable_strokes
-from core.song.files import load_song, save_song
-from core.song.model import Block, Note, Song
-from core.song.rules import song_violations
+from drumtutor.core.edit.document import Document, SetNote, SetTempo
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.files import load_kit, save_kit
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.plan import planned_strokes, stroke_key
+from drumtutor.core.motion.planner import unreachable_strokes
+from drumtutor.core.song.files import load_song, save_song
+from drumtutor.core.song.model import Block, Note, Song
+from drumtutor.core.song.rules import song_violations
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMOS = sorted((ROOT / "songs").glob("*.toml"))
@@ -227,7 +227,7 @@ def test_timeline_and_drummer_agree_on_a_kit_with_a_second_crash(tmp_path, defau
     save_kit(kit, tmp_path / "two-crashes.toml")
     kit_file = load_kit(tmp_path / "two-crashes.toml")
     save_song(song, tmp_path / "song.toml", kit_file)
-    out = subprocess.run([sys.executable, "-m", "core.cli", "timeline",
+    out = subprocess.run([sys.executable, "-m", "drumtutor.cli", "timeline",
                           str(tmp_path / "song.toml"), "--json"], capture_output=True,
                          text=True, cwd=ROOT, timeout=120, check=False)
     assert out.returncode == 0, out.stderr
@@ -282,7 +282,7 @@ def test_the_drummer_and_the_command_line_play_the_set_paradiddle(tmp_path, defa
     kit_path = tmp_path / "kit.toml"
     save_kit(copy.deepcopy(default_kit), kit_path)
     save_song(song, tmp_path / "paradiddle.toml", load_kit(kit_path))
-    out = subprocess.run([sys.executable, "-m", "core.cli", "timeline",
+    out = subprocess.run([sys.executable, "-m", "drumtutor.cli", "timeline",
                           str(tmp_path / "paradiddle.toml"), "--json"], capture_output=True,
                          text=True, cwd=ROOT, timeout=120, check=False)
     assert out.returncode == 0, out.stderr
@@ -293,7 +293,7 @@ def test_the_drummer_and_the_command_line_play_the_set_paradiddle(tmp_path, defa
     assert not any(s["set"] for s in doc if s["hitpoint"] == "kick/pedal")
     assert {"time", "hitpoint", "role", "limb", "velocity", "kind", "block", "step",
             "offset"} <= set(doc[0])
-    text = subprocess.run([sys.executable, "-m", "core.cli", "timeline",
+    text = subprocess.run([sys.executable, "-m", "drumtutor.cli", "timeline",
                            str(tmp_path / "paradiddle.toml")], capture_output=True,
                           text=True, cwd=ROOT, timeout=120, check=False).stdout
     assert "RH*" in text and "LH*" in text
@@ -340,7 +340,7 @@ def test_grace_notes_go_to_the_other_hand(default_kit, planner):
 def test_the_apps_sticking_row_is_the_drummers_plan(default_kit):
     import threading
 
-    from tui.derive import Deriver, Job
+    from drumtutor.tui.derive import Deriver, Job
 
     kit = second_crash_on_the_left(default_kit)
     song, _ = load_song(ROOT / "songs" / "rock-beat.toml", kit)
@@ -397,7 +397,7 @@ def test_the_mirrored_kit_from_the_command_line_kicks_with_the_left_foot(tmp_pat
     # timeline on it. The single kick pedal is the left foot's; the right foot (on the
     # hi-hat pedal) never takes a kick.
     def cli(*args):
-        r = subprocess.run([sys.executable, "-m", "core.cli", *map(str, args)], cwd=ROOT,
+        r = subprocess.run([sys.executable, "-m", "drumtutor.cli", *map(str, args)], cwd=ROOT,
                            capture_output=True, text=True, timeout=120, check=False)
         assert r.returncode == 0, r.stderr
         return r.stdout

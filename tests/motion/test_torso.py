@@ -1,4 +1,4 @@
-"""The trunk turns toward what the arm alone reaches badly (core.motion.torso): a ride far
+"""The trunk turns toward what the arm alone reaches badly (drumtutor.core.motion.torso): a ride far
 out and up is played with the torso turned to it and the elbow bent; the default kit's
 grooves turn a little toward the ride, floor tom and crash only, where that plays clean; the turn is smooth and ahead of the stroke; the collision
 model's trunk and head turn with it; check-motion reports it."""
@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.kit import ops
-from core.kit.files import load_kit, save_kit
-from core.motion.check import check_performance
-from core.motion.collide import CollisionModel
-from core.motion.performance import Performance
-from core.motion.rig import DrummerRig
-from core.motion.torso import LEAD, NATURAL_MAX, TorsoTrack, spine_joints
-from core.song.files import load_song
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.files import load_kit, save_kit
+from drumtutor.core.motion.check import check_performance
+from drumtutor.core.motion.collide import CollisionModel
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.rig import DrummerRig
+from drumtutor.core.motion.torso import LEAD, NATURAL_MAX, TorsoTrack, spine_joints
+from drumtutor.core.song.files import load_song
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -97,11 +97,11 @@ def test_the_default_kit_turns_a_little_and_only_toward_ride_floor_tom_and_crash
 
 
 def test_a_passage_that_plays_worse_turned_is_turned_half_then_not_at_all(monkeypatch):
-    """The verification of core.motion.performance: a turned passage reported as going
+    """The verification of drumtutor.core.motion.performance: a turned passage reported as going
     through the kit is tried at half the turn and then played upright; the others keep
     theirs."""
-    import core.motion.performance as P
-    from core.motion.torso import runs
+    import drumtutor.core.motion.performance as P
+    from drumtutor.core.motion.torso import runs
 
     kit = _kit("default")
     s, _ = load_song(ROOT / "songs" / "tom-fill.toml", kit)
@@ -173,7 +173,7 @@ def test_check_motion_json_has_the_torso_as_new_keys(tmp_path):
     save_kit(kit, tmp_path / "ride-far.toml")
     for sounds in (ROOT / "kits").glob("*-sounds"):
         (tmp_path / sounds.name).symlink_to(sounds)
-    r = subprocess.run([sys.executable, "-m", "core.cli", "check-motion", "--json", "--kit",
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check-motion", "--json", "--kit",
                         str(tmp_path / "ride-far.toml"), str(ROOT / "songs" / "jazz-ride.toml")],
                        check=False, capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert r.returncode == 0, r.stderr

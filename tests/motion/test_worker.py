@@ -1,4 +1,4 @@
-"""core.motion.worker: the sticking and the performance built in a child process are the ones
+"""drumtutor.core.motion.worker: the sticking and the performance built in a child process are the ones
 built here, refer to the asker's own kit, and the child comes and goes as asked."""
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import time
 
 import pytest
 
-from core.motion.performance import Performance
-from core.motion.plan import planned_strokes
-from core.motion.worker import MotionWorker, WorkerError, WorkerUnavailable
+from drumtutor.core.motion.performance import Performance
+from drumtutor.core.motion.plan import planned_strokes
+from drumtutor.core.motion.worker import MotionWorker, WorkerError, WorkerUnavailable
 from tests.motion.test_cached import _assert_same as assert_same
 
 
@@ -112,7 +112,7 @@ def test_closing_ends_a_build_in_progress(default_kit, song):
 
 
 def test_a_worker_that_cannot_start_says_so(default_kit, song, monkeypatch):
-    monkeypatch.setattr("core.motion.worker.sys.executable", "/nonexistent/python3")
+    monkeypatch.setattr("drumtutor.core.motion.worker.sys.executable", "/nonexistent/python3")
     w = MotionWorker()
     with pytest.raises(WorkerUnavailable, match="cannot start"):
         w.sticking(default_kit, song)

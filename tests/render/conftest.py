@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.kit.files import load_kit
-from core.render.context import RenderUnavailable
+from drumtutor.core.kit.files import load_kit
+from drumtutor.core.render.context import RenderUnavailable
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_KIT = ROOT / "kits" / "default.toml"
@@ -26,7 +26,7 @@ def kit():
 @pytest.fixture(scope="session")
 def gl_ctx():
     """One GL context for the session (creating one costs ~0.3 s on llvmpipe)."""
-    from core.render.context import open_context
+    from drumtutor.core.render.context import open_context
 
     try:
         return open_context()
@@ -36,7 +36,7 @@ def gl_ctx():
 
 @pytest.fixture()
 def view(gl_ctx, kit):
-    from core.render.view import KitView
+    from drumtutor.core.render.view import KitView
 
     v = KitView(W, H, ctx=gl_ctx)
     v.set_kit(kit)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from core.cli import main
+from drumtutor.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SONG = ROOT / "songs" / "rock-beat.toml"
@@ -60,7 +60,7 @@ def test_snapshot_missing_file(tmp_path, capsys):
 
 
 def test_snapshot_without_gl_says_what_to_install(tmp_path, kit_path, capsys, monkeypatch):
-    from core.render import context
+    from drumtutor.core.render import context
 
     def no_gl():
         raise OSError("libEGL.so.1: cannot open shared object file")
@@ -86,10 +86,10 @@ def test_render_video_gif(tmp_path, gl_ctx):
 
 
 def test_video_frames_follow_the_pose_source(tmp_path, gl_ctx, kit):
-    from core.motion.pose import ScenePose
-    from core.render.meshes import translate
-    from core.render.video import render_video
-    from core.render.view import KitView
+    from drumtutor.core.motion.pose import ScenePose
+    from drumtutor.core.render.meshes import translate
+    from drumtutor.core.render.video import render_video
+    from drumtutor.core.render.view import KitView
 
     v = KitView(96, 54, ctx=gl_ctx)
     v.set_kit(kit)

@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.hanim.model import Humanoid, Joint, Mesh, Segment
-from core.motion.pose import ScenePose
-from core.render import meshes as M
-from core.render.drummer_scene import DrummerScene
-from core.render.rest_pose import seated_rest_pose
+from drumtutor.core.hanim.model import Humanoid, Joint, Mesh, Segment
+from drumtutor.core.motion.pose import ScenePose
+from drumtutor.core.render import meshes as M
+from drumtutor.core.render.drummer_scene import DrummerScene
+from drumtutor.core.render.rest_pose import seated_rest_pose
 
 
 def _figure() -> Humanoid:
@@ -65,7 +65,7 @@ def test_segment_matrices_override_fk():
 
 
 def test_posed_arm_moves_in_the_frame(gl_ctx, kit):
-    from core.render.view import KitView
+    from drumtutor.core.render.view import KitView
 
     v = KitView(160, 90, ctx=gl_ctx)
     v.set_kit(kit)
@@ -93,8 +93,8 @@ def test_real_humanoid_file_draws(gl_ctx, kit):
         / "dork-proto.wrl"
     if not path.exists():
         pytest.skip("../shared/testdata is absent")
-    from core.hanim.loader import load_humanoid
-    from core.render.view import KitView
+    from drumtutor.core.hanim.loader import load_humanoid
+    from drumtutor.core.render.view import KitView
 
     fig = load_humanoid(path)
     v = KitView(160, 90, ctx=gl_ctx)
@@ -109,9 +109,9 @@ def test_real_humanoid_file_draws(gl_ctx, kit):
 
 
 def test_default_drummer_framed_with_hands_and_drums(gl_ctx, kit):
-    from core.render.camera import PRESETS
-    from core.render.loading import load_drummer
-    from core.render.view import KitView
+    from drumtutor.core.render.camera import PRESETS
+    from drumtutor.core.render.loading import load_drummer
+    from drumtutor.core.render.view import KitView
 
     fig = load_drummer()
     if fig is None:
@@ -136,9 +136,9 @@ def test_default_drummer_framed_with_hands_and_drums(gl_ctx, kit):
 
 def test_stick_tip_of_the_pose_is_where_the_stick_is_drawn(gl_ctx, kit):
     """The pose's stick tips, projected, land on drawn stick pixels (wood, not drum)."""
-    from core.render.loading import load_drummer
-    from core.render.rest_pose import stick_tips
-    from core.render.view import KitView
+    from drumtutor.core.render.loading import load_drummer
+    from drumtutor.core.render.rest_pose import stick_tips
+    from drumtutor.core.render.view import KitView
 
     fig = load_drummer()
     if fig is None:

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import pytest
 
-from core.render import context
-from core.render.context import RenderUnavailable
-from core.render.schematic import schematic
-from core.render.viewport import Viewport
+from drumtutor.core.render import context
+from drumtutor.core.render.context import RenderUnavailable
+from drumtutor.core.render.schematic import schematic
+from drumtutor.core.render.viewport import Viewport
 
 
 def _no_egl():
@@ -27,7 +27,7 @@ def test_viewport_falls_back_to_schematic(monkeypatch, kit):
     vp = Viewport(160, 90, cols=60, rows=20)
     assert not vp.available and "libegl1" in vp.message
     vp.set_kit(kit)
-    from core.motion.pose import ScenePose
+    from drumtutor.core.motion.pose import ScenePose
 
     tips = {"left": kit.hitpoint_world("snare/head"), "right": kit.hitpoint_world("ride/bow")}
     frame = vp.draw(ScenePose(stick_tips=tips))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from core.cli import main
+from drumtutor.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SONG = ROOT / "songs" / "rock-beat.toml"
@@ -43,7 +43,7 @@ def test_render_video_with_the_other_figure(tmp_path, gl_ctx, nancy):
 
 
 def test_snapshot_refuses_a_figure_without_arms(tmp_path, capsys):
-    from core.hanim.synthetic import write_full_humanoid
+    from drumtutor.core.hanim.synthetic import write_full_humanoid
 
     path = write_full_humanoid(tmp_path / "f", omit=("l_shoulder", "r_shoulder"))
     assert main(["snapshot", str(SONG), "-o", str(tmp_path / "x.png"), "--drummer",

@@ -1,5 +1,5 @@
 """Reading a frame back waits for the drawing without holding Python's GIL
-(core/render/context.finish_drawing): moderngl holds it in every GL call, and llvmpipe
+(drumtutor/core/render/context.finish_drawing): moderngl holds it in every GL call, and llvmpipe
 rasterises while the frame is read, so the app's UI thread stood still for the whole
 render (keys waited 15-50 ms). Checked without timing: with a switch interval far longer
 than the test, another thread can only run while the rendering thread lets go of the
@@ -10,12 +10,12 @@ import sys
 import threading
 import time
 
-from core.render import context
-from core.render.camera import preset
+from drumtutor.core.render import context
+from drumtutor.core.render.camera import preset
 
 
 def test_the_wait_for_the_drawing_lets_other_threads_run(gl_ctx, kit, monkeypatch):
-    from core.render.view import KitView
+    from drumtutor.core.render.view import KitView
 
     assert context._gl_finish() is not None  # EGL hands out glFinish here
     view = KitView(1280, 720, ctx=gl_ctx)

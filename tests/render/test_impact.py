@@ -1,4 +1,4 @@
-"""At a stroke's time, the drawn stick tip is on the hitpoint (needs core.motion)."""
+"""At a stroke's time, the drawn stick tip is on the hitpoint (needs drumtutor.core.motion)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,8 +11,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def performance():
-    perf_mod = pytest.importorskip("core.motion.performance")
-    from core.song.files import load_song
+    perf_mod = pytest.importorskip("drumtutor.core.motion.performance")
+    from drumtutor.core.song.files import load_song
 
     song, kit = load_song(ROOT / "songs" / "rock-beat.toml")
     return perf_mod.Performance.build(kit, song)
@@ -20,8 +20,8 @@ def performance():
 
 @pytest.mark.parametrize("role", ["snare", "hihat"])
 def test_stick_tip_on_the_hitpoint_at_impact(performance, gl_ctx, role):
-    from core.render.loading import load_drummer
-    from core.render.view import KitView
+    from drumtutor.core.render.loading import load_drummer
+    from drumtutor.core.render.view import KitView
 
     fig = load_drummer()
     if fig is None:

@@ -11,8 +11,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from core.cli.view import Client, Screen, halfblock_ansi
-from core.render.share import ViewServer, send_message, socket_path
+from drumtutor.cli.view import Client, Screen, halfblock_ansi
+from drumtutor.core.render.share import ViewServer, send_message, socket_path
 from tests.encode.decoders import kitty_images
 
 

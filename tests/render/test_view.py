@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.kit import ops
-from core.motion.pose import ScenePose
-from core.render import materials as mat
-from core.render.camera import PRESETS
-from core.render.meshes import translate
+from drumtutor.core.kit import ops
+from drumtutor.core.motion.pose import ScenePose
+from drumtutor.core.render import materials as mat
+from drumtutor.core.render.camera import PRESETS
+from drumtutor.core.render.meshes import translate
 
 from .conftest import H, W, pixel
 
@@ -139,7 +139,7 @@ def test_orbit_zoom_pan_change_the_view(view):
 
 
 def test_msaa_target_renders(gl_ctx, kit):
-    from core.render.view import KitView
+    from drumtutor.core.render.view import KitView
 
     v = KitView(W, H, samples=4, ctx=gl_ctx)
     v.set_kit(kit)
@@ -160,8 +160,8 @@ def test_unknown_camera(view, name):
 
 def test_every_catalog_type_is_drawn(gl_ctx, kit):
     """Each part type of the catalog gets meshes, and such a kit renders."""
-    from core.render.kit_scene import build_kit_geometry
-    from core.render.view import KitView
+    from drumtutor.core.render.kit_scene import build_kit_geometry
+    from drumtutor.core.render.view import KitView
 
     arm = ops.add_part(kit, "kick", "cymbal-arm")
     ops.add_part(kit, arm.id, "splash")
@@ -185,8 +185,8 @@ def test_every_catalog_type_is_drawn(gl_ctx, kit):
 
 
 def test_mirrored_and_empty_kits_render(gl_ctx, kit):
-    from core.kit.model import Kit
-    from core.render.view import KitView
+    from drumtutor.core.kit.model import Kit
+    from drumtutor.core.render.view import KitView
 
     v = KitView(W, H, ctx=gl_ctx)
     v.set_kit(ops.mirror_kit(kit))

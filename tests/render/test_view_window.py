@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.cli.view import Client
-from core.cli.view_window import ViewWindow, display_problem, ppm, request_size
+from drumtutor.cli.view import Client
+from drumtutor.cli.view_window import ViewWindow, display_problem, ppm, request_size
 from tests.render.test_share import _server
 
 tk = pytest.importorskip("tkinter")
@@ -103,7 +103,7 @@ def test_frames_become_ppm_exactly():
 def test_without_a_display_it_says_so_in_one_line(tmp_path):
     assert "DISPLAY is not set" in display_problem({})
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
-    r = subprocess.run([sys.executable, "-m", "core.cli", "view", "--window"], env=env,
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "view", "--window"], env=env,
                        capture_output=True, text=True, timeout=60, check=False,
                        cwd=Path(__file__).resolve().parents[2])
     assert r.returncode == 1 and r.stderr.count("\n") == 1

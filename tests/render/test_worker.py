@@ -4,7 +4,7 @@ from __future__ import annotations
 import threading
 import time
 
-from core.render.worker import RenderWorker
+from drumtutor.core.render.worker import RenderWorker
 
 
 def test_renders_latest_request_and_drops_others():
@@ -62,8 +62,8 @@ def test_render_error_is_kept_not_raised():
 
 
 def test_worker_with_real_viewport(kit):
-    from core.motion.pose import ScenePose
-    from core.render.viewport import Viewport
+    from drumtutor.core.motion.pose import ScenePose
+    from drumtutor.core.render.viewport import Viewport
 
     def make():
         vp = Viewport(96, 54)
@@ -78,8 +78,8 @@ def test_worker_with_real_viewport(kit):
 
 
 def test_viewport_worker_follows_the_clock_and_view_changes(kit):
-    from core.motion.pose import ScenePose
-    from core.render.worker import ViewportWorker
+    from drumtutor.core.motion.pose import ScenePose
+    from drumtutor.core.render.worker import ViewportWorker
 
     now = {"t": 0.5}
     w = ViewportWorker(96, 54, lambda t: ScenePose(time=t, show_drummer=False),
@@ -122,7 +122,7 @@ def test_the_rendering_thread_and_what_it_starts_run_nicer_than_the_ui():
 
     import pytest
 
-    from core.render.worker import RENDER_NICE
+    from drumtutor.core.render.worker import RENDER_NICE
 
     if not sys.platform.startswith("linux"):
         pytest.skip("per-thread nice values are Linux's")

@@ -18,7 +18,7 @@ os.environ.setdefault("DRUMTUTOR_SHARE", "0")  # no view socket from test apps
 
 @pytest.fixture(scope="session")
 def _rock_once():
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
 
     kit, song, _ = open_song_or_kit(ROOT / "songs" / "rock-beat.toml")
     return kit, song
@@ -38,8 +38,8 @@ def song_file(tmp_path):
 
 
 def make_app(kit, song, song_path=None, graphics="none", transport=None):
-    from core.document import Document
-    from tui.app import DrumtutorApp
+    from drumtutor.core.edit.document import Document
+    from drumtutor.tui.app import DrumtutorApp
 
     return DrumtutorApp(Document(copy.deepcopy(kit), copy.deepcopy(song), song_path),
                         transport, graphics)

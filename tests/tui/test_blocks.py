@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from core.song.files import load_song
-from core.song.model import Block, Meter, Song
-from core.tempomap import played_tempos
+from drumtutor.core.song.files import load_song
+from drumtutor.core.song.model import Block, Meter, Song
+from drumtutor.core.timeline.tempomap import played_tempos
 from tests.tui.conftest import SIZE, answer, make_app, wait_until
 from tests.tui.test_grid_editing import _go
 
@@ -17,7 +17,7 @@ RATE = 44100
 
 
 def _transport(kit, song):
-    from core.transport import Transport
+    from drumtutor.core.audio.transport import Transport
 
     return Transport.for_song(kit, song, output=False)
 
@@ -103,7 +103,7 @@ async def test_a_four_four_song_with_a_six_eight_section_by_keys(rock, tmp_path,
         await pilot.press("home", "f5")
         assert tr.playing
         stream = np.concatenate([tr.render(1024) for _ in range(int(8.5 * RATE / 1024))])
-        from core.audio.render import render, to_output
+        from drumtutor.core.audio.render import render, to_output
 
         offline = to_output(render(tr.bank, tr.score).audio)
         n = min(len(stream), len(offline))
@@ -135,7 +135,7 @@ async def test_a_seven_eight_block_is_drawn_counted_and_clicked_by_its_meter(roc
         # The metronome: block 1's four beats, then block 2's three, each bar's 1 accented.
         await pilot.press("f3")
         await wait_until(pilot, lambda: tr.metronome and tr.score.block_bars == [32, 28])
-        from core.audio.schedule import METRONOME_ACCENT
+        from drumtutor.core.audio.schedule import METRONOME_ACCENT
 
         accent = tr.bank.voices[METRONOME_ACCENT].layers[0].sound
         clicks = tr._prog.clicks(0, tr.score.length_ticks)

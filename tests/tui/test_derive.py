@@ -9,7 +9,7 @@ from tests.tui.conftest import make_app, wait_until
 
 
 def test_a_burst_of_job_makers_makes_one_job_on_the_worker(rock):
-    from tui.derive import Deriver, Job
+    from drumtutor.tui.derive import Deriver, Job
 
     made: list[tuple[int, str]] = []
     got: list[int] = []
@@ -37,7 +37,7 @@ def test_a_burst_of_job_makers_makes_one_job_on_the_worker(rock):
 
 
 def test_a_job_that_cannot_be_made_is_reported_and_the_thread_lives_on(rock):
-    from tui.derive import Deriver, Job
+    from drumtutor.tui.derive import Deriver, Job
 
     errors: list[BaseException] = []
     got: list[int] = []
@@ -87,17 +87,17 @@ def test_without_a_child_process_the_deriver_builds_here(rock, monkeypatch):
     """A worker that cannot start (no interpreter to run): the sticking still comes."""
     from contextlib import contextmanager
 
-    from core.lazyjit import NeedsNumba
-    from core.motion.worker import MotionWorker
-    from tui.derive import Deriver, Job
+    from drumtutor.core.compiled.lazyjit import NeedsNumba
+    from drumtutor.core.motion.worker import MotionWorker
+    from drumtutor.tui.derive import Deriver, Job
 
     @contextmanager
     def needs_numba():  # as a first start's IK would: here it is numba or the child
         raise NeedsNumba("the IK")
         yield
 
-    monkeypatch.setattr("core.lazyjit.without_numba", needs_numba)
-    monkeypatch.setattr("core.motion.worker.sys.executable", "/nonexistent/python3")
+    monkeypatch.setattr("drumtutor.core.compiled.lazyjit.without_numba", needs_numba)
+    monkeypatch.setattr("drumtutor.core.motion.worker.sys.executable", "/nonexistent/python3")
     got: list[int] = []
     errors: list[BaseException] = []
     done = threading.Event()
@@ -128,10 +128,10 @@ def test_the_app_builds_the_drummer_in_a_child_and_never_loads_numba(tmp_path):
 
     code = f"""
 import asyncio, sys, time
-from core.loading import open_song_or_kit
-from core.document import Document
-from core.transport import Transport
-from tui.app import DrumtutorApp
+from drumtutor.core.edit.loading import open_song_or_kit
+from drumtutor.core.edit.document import Document
+from drumtutor.core.audio.transport import Transport
+from drumtutor.tui.app import DrumtutorApp
 
 kit, song, _ = open_song_or_kit({str(ROOT / 'songs' / 'rock-beat.toml')!r})
 tr = Transport.for_song(kit, song)
@@ -156,7 +156,7 @@ async def main():
         assert app.deriver.worker.started >= 1
         assert "numba" not in sys.modules, "the app loaded numba"
         edited, strokes = app.doc.song, app.strokes
-    from core.motion.plan import planned_strokes
+    from drumtutor.core.motion.plan import planned_strokes
     assert strokes == planned_strokes(kit, edited), "the child's sticking differs"
 
 asyncio.run(main())

@@ -17,9 +17,9 @@ SIZE = (120, 36)
 async def test_app_plays_with_another_figure(rock):
     if not NANCY.is_file():
         pytest.skip("nancy absent")
-    from core.document import Document
-    from core.motion.figure import load_figure
-    from tui.app import DrumtutorApp
+    from drumtutor.core.edit.document import Document
+    from drumtutor.core.motion.figure import load_figure
+    from drumtutor.tui.app import DrumtutorApp
 
     fig = load_figure(NANCY)
     kit, song = rock

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import sys
 
-from core.song.files import load_song
+from drumtutor.core.song.files import load_song
 from tests.tui.conftest import ROOT, SIZE, answer, make_app, wait_until
 
 
 def _fake_run(monkeypatch):
-    from tui import app as tui_app
+    from drumtutor.tui import app as tui_app
 
     seen = {}
 
@@ -23,7 +23,7 @@ def _fake_run(monkeypatch):
 
 
 async def test_a_new_song_from_nothing_saved_and_reopened(tmp_path, monkeypatch):
-    from core.cli import app as entry
+    from drumtutor.cli import app as entry
 
     seen = _fake_run(monkeypatch)
     out = tmp_path / "groove.toml"
@@ -44,7 +44,7 @@ async def test_a_new_song_from_nothing_saved_and_reopened(tmp_path, monkeypatch)
     assert entry.run_app(str(out), "none") == 0
     assert seen["app"].doc.song.blocks == song.blocks
     # A new song in a folder that does not exist is refused, nothing created.
-    from core.cli import main
+    from drumtutor.cli import main
 
     assert main([str(tmp_path / "nowhere" / "x.toml")]) == 1
     assert not (tmp_path / "nowhere").exists()
@@ -126,7 +126,7 @@ async def test_shipped_demos_are_templates(rock, tmp_path, monkeypatch):
 
 
 async def test_messages_name_the_files_written_after_a_kit_edit(rock, song_file, monkeypatch):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
 
     monkeypatch.chdir(song_file.parent)
     kit, song, _ = open_song_or_kit(song_file)
@@ -159,7 +159,7 @@ async def test_every_way_out_asks_with_unsaved_edits(rock):
         await pilot.pause(0.5)
         await pilot.press("enter")
         await pilot.pause()
-        from tui.files import QuitScreen
+        from drumtutor.tui.files import QuitScreen
 
         assert isinstance(app.screen, QuitScreen) and app.is_running
         await pilot.press("escape")

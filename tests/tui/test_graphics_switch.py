@@ -4,10 +4,10 @@ told); none gives the editors the width; from none the view comes back, made the
 app started without one."""
 from __future__ import annotations
 
-from core.render.encode.detect import Graphics
+from drumtutor.core.render.encode.detect import Graphics
+from drumtutor.tui.graphics_modes import cycle, next_mode
 from tests.encode.decoders import kitty_commands
 from tests.tui.conftest import SIZE, make_app, wait_until
-from tui.graphics_modes import cycle, next_mode
 
 
 def test_the_cycle_is_what_the_terminal_offers_then_half_blocks_and_none():

@@ -11,9 +11,9 @@ import re
 from rich.color import Color
 from rich.console import Console
 
-from core.textview import velocity_char
+from drumtutor.core.song.textview import velocity_char
+from drumtutor.tui import grid_render
 from tests.tui.conftest import ROOT, SIZE, make_app, wait_until
-from tui import grid_render
 
 GREEN = Color.parse("#005f00")
 SGR_OR_MOVE = re.compile(r"\x1b\[[0-9;]*[mH]")
@@ -169,7 +169,7 @@ async def test_lines_convert_exactly_as_the_whole_text_would(rock):
 
 
 async def test_six_eight_at_80x24_converts_the_same(rock):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
 
     kit, song, _ = open_song_or_kit(ROOT / "songs" / "waltz.toml")
     app = make_app(kit, song)
@@ -231,7 +231,7 @@ async def test_playing_with_graphics_none_repaints_only_the_playhead(rock):
     """While playing, each frame writes the playhead's old and new cells of the lines of
     cells (a new block: the cells that differ from the last), nothing else: no clock, no
     header, no footer."""
-    from core.transport import Transport
+    from drumtutor.core.audio.transport import Transport
 
     tr = Transport.for_song(*rock)
     tr.prepare()

@@ -3,12 +3,12 @@ cut, pasted, cleared and duplicated; fill; velocity presets; the edit step; jump
 the block's length; a note's hand, grace note and hi-hat state."""
 from __future__ import annotations
 
-from core.song.model import Block, Note, Song
+from drumtutor.core.song.model import Block, Note, Song
 from tests.tui.conftest import SIZE, answer, make_app
 
 
 def _blank(kit, length=32, meter=None):
-    from core.song.model import Meter
+    from drumtutor.core.song.model import Meter
 
     return Song(title="blank", meter=meter or Meter(), blocks=[Block(length=length)])
 
@@ -108,7 +108,7 @@ async def test_duplicate_fill_presets_and_edit_step(rock):
 
 
 async def test_beat_jumps_follow_the_meter(rock):
-    from core.song.model import Meter
+    from drumtutor.core.song.model import Meter
 
     kit, _ = rock
     app = make_app(kit, _blank(kit, 28, Meter(7, 8)))
@@ -144,7 +144,7 @@ async def test_block_length_prompt(rock):
 
 
 async def test_hand_grace_and_hihat_on_a_note(rock):
-    from core.song.files import song_to_toml
+    from drumtutor.core.song.files import song_to_toml
 
     kit, _ = rock
     app = make_app(kit, _blank(kit))
@@ -216,6 +216,6 @@ def _timeline(path):
 
     from tests.tui.conftest import ROOT
 
-    out = subprocess.run([sys.executable, "-m", "core.cli", "timeline", str(path), "--json"],
+    out = subprocess.run([sys.executable, "-m", "drumtutor.cli", "timeline", str(path), "--json"],
                          capture_output=True, text=True, cwd=ROOT, timeout=120, check=True)
     return json.loads(out.stdout)["strokes"]

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import re
 
+from drumtutor.tui.keys import EVERYWHERE, KEY_TABLES, KIT, PRACTICE, PROMPTS, SONG
 from tests.tui.conftest import ROOT, SIZE, make_app
-from tui.keys import EVERYWHERE, KEY_TABLES, KIT, PRACTICE, PROMPTS, SONG
 
 _NAMES = {"space": "Space", "delete": "Delete", "plus": "+", "minus": "-", "comma": ",",
           "full_stop": ".", "number_sign": "#", "percent_sign": "%",
@@ -70,11 +70,11 @@ def _missing(bindings, rows) -> list[str]:
 
 
 def test_every_binding_is_in_the_key_tables():
-    from tui.app import DrumtutorApp
-    from tui.files import QuitScreen
-    from tui.kit_editor import KitTree
-    from tui.prompts import ConfirmScreen
-    from tui.song_grid import SongGrid
+    from drumtutor.tui.app import DrumtutorApp
+    from drumtutor.tui.files import QuitScreen
+    from drumtutor.tui.kit_editor import KitTree
+    from drumtutor.tui.prompts import ConfirmScreen
+    from drumtutor.tui.song_grid import SongGrid
 
     assert not _missing(SongGrid.BINDINGS, SONG + EVERYWHERE + PRACTICE)
     assert not _missing(KitTree.BINDINGS, KIT + EVERYWHERE)
@@ -84,7 +84,7 @@ def test_every_binding_is_in_the_key_tables():
 
 
 async def test_question_mark_opens_every_key_and_escape_closes_it(rock):
-    from tui.help import HelpScreen
+    from drumtutor.tui.help import HelpScreen
 
     app = make_app(*rock)
     async with app.run_test(size=SIZE) as pilot:

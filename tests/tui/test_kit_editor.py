@@ -1,8 +1,8 @@
 """The kit editor through keys; every edit shows at once in the song grid's rows."""
 from __future__ import annotations
 
-from core.kit import ops
-from core.kit.model import ROOT_ID
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.model import ROOT_ID
 from tests.tui.conftest import SIZE, make_app, wait_until
 
 

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import copy
 
-from core.kit import ops
-from core.kit.files import load_kit, save_kit
+from drumtutor.core.kit import ops
+from drumtutor.core.kit.files import load_kit, save_kit
 from tests.tui.conftest import SIZE, make_app
 
 
@@ -91,7 +91,7 @@ async def test_save_the_kit_as_a_new_file(rock, tmp_path, monkeypatch):
 
 
 async def test_a_loaded_kit_is_referred_to_not_copied(rock, tmp_path, monkeypatch):
-    from core.song.files import load_song
+    from drumtutor.core.song.files import load_song
 
     kit, song = rock
     other = copy.deepcopy(kit)

@@ -4,8 +4,8 @@ from __future__ import annotations
 import pytest
 from textual.widgets import OptionList
 
+from drumtutor.tui.kit_editor import parse_force, parse_level
 from tests.tui.conftest import SIZE, make_app
-from tui.kit_editor import parse_force, parse_level
 
 
 def test_parse_level_and_force():

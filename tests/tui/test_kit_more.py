@@ -44,7 +44,7 @@ async def test_hjkl_and_a_hitpoints_place_kind_and_name(rock):
 
 
 async def test_enter_on_a_hitpoint_schedules_its_sound(rock):
-    from core.transport import Transport
+    from drumtutor.core.audio.transport import Transport
 
     kit, song = rock
     tr = Transport.for_song(kit, song, output=False)

@@ -2,8 +2,8 @@
 inside them; one that cannot fit anywhere is refused with the reason."""
 from __future__ import annotations
 
-from core.kit import placement
-from core.kit.model import ROOT_ID
+from drumtutor.core.kit import placement
+from drumtutor.core.kit.model import ROOT_ID
 from tests.tui.conftest import SIZE, make_app
 from tests.tui.test_kit_editor import _add_child
 

@@ -6,15 +6,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from core.song.files import load_song
-from core.song.model import Block, Meter, Note, Song
+from drumtutor.core.song.files import load_song
+from drumtutor.core.song.model import Block, Meter, Note, Song
 from tests.tui.conftest import SIZE, answer, choose, make_app, wait_until
 
 RATE = 44100
 
 
 def _transport(kit, song):
-    from core.transport import Transport
+    from drumtutor.core.audio.transport import Transport
 
     return Transport.for_song(kit, song, output=False)
 
@@ -122,8 +122,8 @@ async def test_metronome_count_in_speed_and_trainer_without_stopping(rock):
 
 
 def test_the_metronome_follows_the_meter():
-    from core.audio.mixer import VoiceBank
-    from core.audio.schedule import Program, Score
+    from drumtutor.core.audio.mixer import VoiceBank
+    from drumtutor.core.audio.schedule import Program, Score
 
     for meter, beats in ((Meter(6, 8), [0, 12]), (Meter(7, 8), [0, 8, 16]),
                          (Meter(5, 4), [0, 8, 16, 24, 32])):
@@ -183,7 +183,7 @@ async def test_six_eight_and_seven_eight_grooves_entered_played_and_saved(rock, 
 
 
 def test_parse_trainer_and_blocks():
-    from tui.practice import parse_blocks, parse_trainer
+    from drumtutor.tui.practice import parse_blocks, parse_trainer
 
     t = parse_trainer("60 +5 2 100")
     assert (t.start, t.step, t.every, t.target) == (60, 5, 2, 100)

@@ -1,4 +1,4 @@
-"""tui.quiet_gc: once set up, the app's long-lived objects leave Python's full collections,
+"""drumtutor.tui.quiet_gc: once set up, the app's long-lived objects leave Python's full collections,
 which otherwise stop the UI thread ~70-80 ms every few seconds while playing."""
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import gc
 
 import pytest
 
+from drumtutor.tui import quiet_gc
 from tests.tui.conftest import SIZE, make_app, wait_until
-from tui import quiet_gc
 
 
 @pytest.fixture

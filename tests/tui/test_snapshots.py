@@ -14,7 +14,7 @@ pytest.importorskip("pytest_textual_snapshot")
 
 
 def _app(song="rock-beat.toml"):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
     from tests.tui.conftest import make_app
 
     kit, s, _ = open_song_or_kit(ROOT / "songs" / song)
@@ -62,7 +62,7 @@ def test_help_screen_80x24(snap_compare):
 
 def test_a_six_eight_block_at_80x24(snap_compare):
     async def before(pilot):
-        from core.document import SetMeter
+        from drumtutor.core.edit.document import SetMeter
 
         pilot.app.apply(SetMeter(6, 8))
         await _settled(pilot)

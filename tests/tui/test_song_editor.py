@@ -1,7 +1,7 @@
 """The song editor through keys: notes, refusals, undo/redo, blocks, saving, sticking."""
 from __future__ import annotations
 
-from core.song.files import load_song
+from drumtutor.core.song.files import load_song
 from tests.tui.conftest import SIZE, make_app, wait_until
 
 
@@ -118,7 +118,7 @@ async def test_tempo_mute_solo_keys(rock):
 
 
 async def test_offsets_refused_in_three_four(tmp_path):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
     from tests.tui.conftest import ROOT
 
     kit, song, _ = open_song_or_kit(ROOT / "songs" / "waltz.toml")
@@ -130,7 +130,7 @@ async def test_offsets_refused_in_three_four(tmp_path):
 
 
 async def test_ctrl_s_saves_a_song_that_loads_back_equal(rock, song_file):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
 
     kit, song, _ = open_song_or_kit(song_file)
     app = make_app(kit, song, song_path=song_file)
@@ -146,7 +146,7 @@ async def test_ctrl_s_saves_a_song_that_loads_back_equal(rock, song_file):
 
 
 async def test_a_song_opened_from_a_kit_asks_for_its_name(tmp_path, song_file, monkeypatch):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
     from tests.tui.conftest import answer
 
     monkeypatch.chdir(tmp_path)
@@ -187,7 +187,7 @@ async def test_sticking_row_appears_and_follows_edits(rock):
 
 
 async def test_mouse_click_strikes_and_right_click_deletes(rock):
-    from tui.song_grid import SongGrid
+    from drumtutor.tui.song_grid import SongGrid
 
     app = make_app(*rock)
     async with app.run_test(size=SIZE) as pilot:
@@ -233,7 +233,7 @@ async def test_quit_asks_again_with_unsaved_changes(rock):
 
 
 async def test_saving_an_edited_kit_writes_it_beside_the_song(rock, song_file):
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
     from tests.tui.test_kit_editor import _add_child
 
     kit, song, _ = open_song_or_kit(song_file)
@@ -242,7 +242,7 @@ async def test_saving_an_edited_kit_writes_it_beside_the_song(rock, song_file):
         await pilot.press("f2")
         await _add_child(pilot, app, "kick", "cymbal-arm")
         arm = next(c.id for c in app.doc.kit.part("kick").children if c.type == "cymbal-arm")
-        from core.kit import ops
+        from drumtutor.core.kit import ops
 
         await _add_child(pilot, app, arm, ops.allowed_children(app.doc.kit, arm)[0])
         new = sorted(set(app.doc.kit.hitpoint_ids()) - set(kit.hitpoint_ids()))

@@ -7,7 +7,7 @@ from tests.tui.conftest import ROOT, SIZE, choose, make_app
 
 
 async def test_meter_toggles_and_a_refusal_says_why():
-    from core.loading import open_song_or_kit
+    from drumtutor.core.edit.loading import open_song_or_kit
 
     kit, song, _ = open_song_or_kit(ROOT / "songs" / "waltz.toml")
     app = make_app(kit, song)

@@ -1,4 +1,4 @@
-"""The paced screen-update timer (tui/update_pacing.py): a tick as soon as the screen is
+"""The paced screen-update timer (drumtutor/tui/update_pacing.py): a tick as soon as the screen is
 resumed once a period has passed since the last tick began, else at the end of that
 period; never two ticks within a period; none while paused. Driven by a fake clock, so
 no assertion here depends on how fast this machine is."""
@@ -11,8 +11,8 @@ from textual.app import App
 from textual.screen import Screen
 from textual.widgets import Static
 
-from tui import update_pacing
-from tui.update_pacing import PacedTimer, delay_before_tick
+from drumtutor.tui import update_pacing
+from drumtutor.tui.update_pacing import PacedTimer, delay_before_tick
 
 PERIOD = 1 / 60
 

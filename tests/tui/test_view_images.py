@@ -8,7 +8,7 @@ import itertools
 
 import numpy as np
 
-from core.render.encode.detect import Graphics
+from drumtutor.core.render.encode.detect import Graphics
 from tests.encode.decoders import kitty_commands, kitty_images, sixel_image
 from tests.tui.conftest import SIZE, make_app, wait_until
 
@@ -191,7 +191,7 @@ async def test_an_image_waits_for_the_paint_that_is_due(rock):
     """A frame that arrives while a key's paint is due is written after that paint, so
     the key's answer is never queued behind an image the terminal must decode first; and
     of two frames that arrive before it, only the newest is written."""
-    from tui.view_pane import FrameReady
+    from drumtutor.tui.view_pane import FrameReady
 
     app = _app(rock, "sixel")
     order: list[str] = []

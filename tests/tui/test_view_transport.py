@@ -9,7 +9,7 @@ from tests.tui.conftest import ROOT, SIZE, make_app, wait_until
 
 @pytest.fixture
 def transport(rock):
-    from core.transport import Transport
+    from drumtutor.core.audio.transport import Transport
 
     tr = Transport.for_song(*rock)
     tr.prepare()
@@ -95,7 +95,7 @@ async def test_no_transport_says_so(rock):
 
 
 def test_half_block_encoder_puts_top_pixel_in_front():
-    from tui.halfblock import HalfBlockEncoder
+    from drumtutor.tui.halfblock import HalfBlockEncoder
 
     img = np.zeros((4, 3, 3), np.uint8)
     img[0, :] = (255, 0, 0)      # row 0 (top of cell row 0) red
@@ -115,7 +115,7 @@ def test_half_block_encoder_puts_top_pixel_in_front():
 def test_deriver_delivers_the_newest_revision(rock):
     import threading
 
-    from tui.derive import Deriver, Job
+    from drumtutor.tui.derive import Deriver, Job
 
     got: list[int] = []
     done = threading.Event()
@@ -138,8 +138,8 @@ def test_deriver_delivers_the_newest_revision(rock):
 def test_entry_point_opens_the_app_on_a_terminal(monkeypatch):
     import sys
 
-    from core.cli import app as entry
-    from tui import app as tui_app
+    from drumtutor.cli import app as entry
+    from drumtutor.tui import app as tui_app
 
     seen = {}
 

@@ -1,0 +1,5 @@
+import sys
+
+from drumtutor.cli import main
+
+sys.exit(main())

@@ -1,0 +1,57 @@
+"""``drumtutor check FILE...``: validate kit, song and humanoid files."""
+from __future__ import annotations
+
+import sys
+
+from drumtutor.core.base.errors import DrumtutorError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("check", help="validate kit, song and humanoid (.wrl) files",
+                       description="Validate files; each problem is printed as FILE: where: message.")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.set_defaults(func=run)
+
+
+def describe(path: str) -> tuple[str, list[DrumtutorError]]:
+    """A one-line summary of a valid file and its warnings; raises on problems."""
+    from drumtutor.core.edit.loading import file_kind
+
+    kind = file_kind(path)
+    if kind == "humanoid":
+        from drumtutor.core.hanim.check import check as check_wrl
+
+        summary, warnings = check_wrl(path)
+        return summary, [w if isinstance(w, DrumtutorError) else DrumtutorError(str(w), path)
+                         for w in warnings]
+    if kind == "kit":
+        from drumtutor.core.kit.files import load_kit_report
+
+        kl = load_kit_report(path)
+        k = kl.kit
+        return (f"ok: kit {k.name!r}, {sum(1 for _ in k.parts())} parts, "
+                f"{len(k.hitpoints())} hitpoints"), kl.warnings
+    from drumtutor.core.song.files import load_song_report
+
+    sl = load_song_report(path)
+    s = sl.song
+    notes = sum(len(b.notes) for b in s.blocks)
+    return (f"ok: song {s.title!r}, {s.meter} at {s.tempo:g} BPM, {len(s.blocks)} blocks, "
+            f"{notes} notes, kit {sl.kit.name!r}{s.block_changes_text()}"), sl.warnings
+
+
+def run(args) -> int:
+    bad = False
+    for path in args.files:
+        try:
+            summary, warnings = describe(path)
+        except DrumtutorError as exc:
+            bad = True
+            for problem in getattr(exc, "problems", [exc]):
+                line = str(problem)
+                print(line if line.startswith(path) else f"{path}: {line}")
+            continue
+        print(f"{path}: {summary}")
+        for w in warnings:
+            print(f"warning: {w}", file=sys.stderr)
+    return 1 if bad else 0
