@@ -44,7 +44,7 @@ def run(app, text: str, path: Path) -> None:
     except DrumtutorError as exc:
         app.status(str(exc), error=True)
         return
-    except Exception as exc:  # noqa: BLE001 - any failure of a load keeps the app (issue 13)
+    except Exception as exc:  # noqa: BLE001 - any failure of a load keeps the app running
         from drumtutor.tui.guard import load_error
 
         app.status(load_error(exc, path), error=True)
