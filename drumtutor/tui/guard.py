@@ -1,6 +1,6 @@
 """What the app does when a load or a save meets a hostile or unlucky file: one line in
 the status bar, a question before using a path outside its folder or replacing a
-read-only file, and the app keeps running (issue 13)."""
+read-only file, and the app keeps running: a file must never cost the user their edits."""
 from __future__ import annotations
 
 from collections.abc import Callable
