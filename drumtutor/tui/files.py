@@ -328,7 +328,7 @@ class Files:
 
     def _save_failed(self, exc: Exception, path: Path, replace: Callable[[], None]) -> None:
         """Says why a save failed; a read-only target is asked about, never replaced
-        silently (issue 13): ``replace`` saves again over it when the user agrees."""
+        silently: ``replace`` saves again over it when the user agrees."""
         if isinstance(exc, ReadOnlyTarget):
             self._ask(f"{shown(exc.path)} is read-only: replace it anyway?", replace,
                       "replace it")
