@@ -36,7 +36,7 @@ from drumtutor.core.render.encode.detect import Graphics
 from drumtutor.core.render.worker import FrameBudget, ViewportWorker
 from drumtutor.tui.halfblock import HalfBlockEncoder, changed_spans, text_strips
 
-# Bytes per second the view may write (SPEC of issue 10: ≤ 150 KB/s half-blocks, ≤ 1 MB/s
+# Bytes per second the view may write (the aim for a link: ≤ 150 KB/s half-blocks, ≤ 1 MB/s
 # images), and a quarter of that on a low-bandwidth link.
 BUDGET = {"halfblock": 120_000, "kitty": 900_000, "sixel": 900_000}
 LOW_BANDWIDTH = 0.25
