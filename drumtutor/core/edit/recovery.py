@@ -1,5 +1,5 @@
 """Recovery files: the open song and kit, autosaved where a crash or a dropped SSH link
-cannot take them (issue 13, item 2).
+cannot take them, and offered back at the next start.
 
 One recovery file per edited file, in the user's state folder (``paths.recovery_dir()``,
 0700; each file 0600): ``<key>.json`` holds the song's and the kit's TOML text as they
