@@ -29,7 +29,7 @@ REACH_TOLERANCE = 0.01  # a stroke whose contact misses by more is unreachable
 LIMIT_EPS = 1e-6
 CHECK_FPS = 60.0  # every frame at the fastest render rate (render-video --fps 60)
 SWEEP_FPS = CHECK_FPS  # the name older code used
-# What --strict fails on (issue 9 "Done when").
+# What --strict fails on: the bar every demo must meet on every tested kit and tempo.
 THRESHOLDS = {
     "collision_mm": 5.0,  # deepest penetration of any pair
     "tip_speed_mps": 15.0,  # stick tip speed in the air
