@@ -1,4 +1,4 @@
-"""Seating the drummer (SPEC §7 'Legs', issue 4 item 6): pelvis on the stool, feet on the
+"""Seating the drummer (SPEC §7 'Legs'): pelvis on the stool, feet on the
 pedals by IK with a foot-orientation goal.
 
 Frames: the kit's frame has its origin on the floor below the seat centre, Y up, the
