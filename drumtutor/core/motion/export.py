@@ -1,4 +1,4 @@
-"""The performance as data (issue 9, item 8): the figure's motion sampled at a frame rate,
+"""The performance as data: the figure's motion sampled at a frame rate,
 written as BVH (skeleton + joint rotations per frame, for Blender and other animation
 tools) or as JSON (world positions of every joint and both sticks' ends per frame, the
 strokes, and the kit's parts as simple shapes), so others can check, study or reuse it.
