@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from drumtutor.cli import exporting
+from drumtutor.cli import exporting, outputs
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -26,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from drumtutor.core.formats import groovescribe
     from drumtutor.core.song.files import load_song
 
+    outputs.check(args)
     song, kit = load_song(args.song)
     url, problems = groovescribe.write(song, kit, args.stickings)
     exporting.warn(args.song, problems)

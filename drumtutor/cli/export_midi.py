@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from drumtutor.cli import exporting
+from drumtutor.cli import exporting, outputs
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -21,6 +21,7 @@ def run(args: argparse.Namespace) -> int:
     from drumtutor.core.formats import midi
     from drumtutor.core.song.files import load_song
 
+    outputs.check(args)
     song, kit = load_song(args.song)
     skipped = exporting.write(args.output, lambda: midi.write(song, kit, args.output))
     exporting.warn(args.song, skipped)

@@ -9,7 +9,8 @@ import json
 import math
 from pathlib import Path
 
-from drumtutor.core.base.atomic import check_folder, write_error
+from drumtutor.cli import outputs
+from drumtutor.core.base.atomic import write_error
 from drumtutor.core.base.errors import DrumtutorError
 
 
@@ -21,7 +22,7 @@ def register(subparsers) -> None:
                     "the world positions of every joint and both stick ends; the strokes; "
                     "the kit's parts as simple shapes). Metres, Y up.")
     p.add_argument("song", metavar="SONG", help="a song file (.toml)")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.bvh|OUT.json")
+    outputs.add(p, "OUT.bvh|OUT.json", "motion file to write (atomically)")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
     p.add_argument("--tempo", type=float, help="play at this tempo (BPM)")
     p.add_argument("--kit", help="play on this kit instead of the song's")
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
         raise DrumtutorError(f"--seconds {args.seconds:g}: must be positive")
     if args.tempo is not None and not (math.isfinite(args.tempo) and 1 <= args.tempo <= 200):
         raise DrumtutorError(f"--tempo {args.tempo:g}: must be 1..200 BPM")
-    check_folder(out)
+    outputs.check(args)
 
     from drumtutor.core.base.atomic import write_text_atomic
     from drumtutor.core.kit.files import load_kit

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from drumtutor.cli import exporting
+from drumtutor.cli import exporting, outputs
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -24,6 +24,7 @@ def run(args: argparse.Namespace) -> int:
     from drumtutor.core.formats import musicxml
     from drumtutor.core.song.files import load_song
 
+    outputs.check(args)
     song, kit = load_song(args.song)
     problems = exporting.write(
         args.output, lambda: musicxml.write(song, kit, args.output, args.stickings))

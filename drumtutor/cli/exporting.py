@@ -1,5 +1,5 @@
 """What the song exporters (``export-midi``, ``export-musicxml``, ``export-groove``) share:
-the SONG and -o arguments, the --stickings choice, warnings on stderr, and a failed write
+the SONG, -o and --force arguments (``outputs``: the rule every writer keeps), the --stickings choice, warnings on stderr, and a failed write
 as the project's one-line error."""
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TypeVar
 
+from drumtutor.cli import outputs
 from drumtutor.core.base.atomic import write_error
 
 T = TypeVar("T")
@@ -17,8 +18,7 @@ T = TypeVar("T")
 def song_and_output(p: argparse.ArgumentParser, metavar: str, help: str,
                     required: bool = True) -> None:
     p.add_argument("song", type=Path, metavar="SONG", help="song file (.toml)")
-    p.add_argument("-o", "--output", type=Path, required=required, default=None,
-                   metavar=metavar, help=help)
+    outputs.add(p, metavar, help, required)
 
 
 def stickings(p: argparse.ArgumentParser, default: str, help: str) -> None:

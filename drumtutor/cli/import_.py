@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from drumtutor.core.base.atomic import write_error
+from drumtutor.cli import outputs
+from drumtutor.core.base.atomic import check_output, write_error
 from drumtutor.core.base.errors import DrumtutorError
 
 MIDI_SUFFIXES = (".mid", ".midi", ".smf")
@@ -39,8 +40,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "refuse is reported with its time.")
     p.add_argument("file", metavar="FILE",
                    help="file to import (.mid, .h2song, a Hydrogen kit, a groove URL or .txt)")
-    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.toml",
-                   help="song (or kit) file to write (atomically)")
+    outputs.add(p, "OUT.toml", "song (or kit) file to write (atomically); a Hydrogen "
+                "kit comes with it as OUT-kit.toml",
+                force_help="replace OUT, and OUT-kit.toml with its sounds, when they exist "
+                           f"({outputs.RULE})")
     p.add_argument("--kit", default=None, metavar="KIT",
                    help="kit to play the song on: one of our kit files, or a Hydrogen drumkit "
                         "(saved as OUT-kit.toml); default: the default kit (MIDI) or the "
@@ -48,20 +51,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--map", choices=("auto", "gm", "td11"), default="auto",
                    help="MIDI pitch map (default: TD-11 when the file has its hi-hat edge "
                         "notes, else General MIDI)")
-    p.add_argument("--force", action="store_true",
-                   help="let the kit saved beside the song (OUT-kit.toml) replace one there")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="list every note not placed (default: the first few of each reason)")
     p.set_defaults(func=run)
 
 
 def kit_file_beside(out: Path, force: bool = False) -> Path:
-    """Where a converted Hydrogen kit goes: ``OUT-kit.toml``. The user named OUT, not this
-    file, so an existing one is kept unless --force says otherwise."""
+    """Where a converted Hydrogen kit goes: ``OUT-kit.toml``, under the rule OUT itself
+    follows (``outputs``): an existing one is kept unless --force says otherwise."""
     kit = out.with_name(out.stem + "-kit.toml")
-    if kit.exists() and not force:
-        raise DrumtutorError("exists: the imported kit would replace it (--force replaces "
-                             "it, or choose another -o)", kit)
+    check_output(kit, force)
+    outputs.check_sounds_folder(kit)
     return kit
 
 
@@ -140,6 +140,7 @@ def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "a
 def run(args: argparse.Namespace) -> int:
     from drumtutor.core.formats import h2kit
 
+    outputs.check(args, kit=h2kit.is_hydrogen_kit(args.file))
     if is_groove_url(args.file):
         from drumtutor.core.formats import groovescribe
 

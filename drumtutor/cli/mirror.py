@@ -4,11 +4,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from drumtutor.cli import outputs
+
 
 def register(sub) -> None:
     p = sub.add_parser("mirror", help="write the left-handed mirror of a kit (with its sounds)")
     p.add_argument("kit", metavar="KIT")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.toml")
+    outputs.add(p, "OUT.toml", "kit file to write (atomically), its sounds copied into "
+                "OUT-sounds/")
     p.set_defaults(func=run)
 
 
@@ -16,6 +19,7 @@ def run(args) -> int:
     from drumtutor.core.kit.files import load_kit, save_kit
     from drumtutor.core.kit.ops import mirror_kit
 
+    outputs.check(args, kit=True)
     kit = load_kit(args.kit)
     out = mirror_kit(kit)
     out.name = Path(args.output).stem if out.name == kit.name else out.name

@@ -6,6 +6,7 @@ import sys
 import time
 from pathlib import Path
 
+from drumtutor.cli import outputs
 from drumtutor.core.base.atomic import write_error
 from drumtutor.core.base.errors import SongError
 
@@ -18,8 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Render a song's audio, the tail of the last sounds included, to a "
                     "16-bit stereo WAV. The same song always gives the same bytes.")
     p.add_argument("song", type=Path, metavar="SONG", help="song file (.toml)")
-    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.wav",
-                   help="WAV file to write (atomically)")
+    outputs.add(p, "OUT.wav", "WAV file to write (atomically)")
     p.add_argument("--tempo", type=float, default=None, metavar="BPM",
                    help="tempo (default: the song's); blocks with a tempo of their own "
                         "scale with it")
@@ -59,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from drumtutor.core.song.model import TEMPO_RANGE
     from drumtutor.core.timeline.strokes import length_seconds
 
+    outputs.check(args)
     song, kit = load_song(args.song)
     if args.tempo is not None and not TEMPO_RANGE[0] <= args.tempo <= TEMPO_RANGE[1]:
         raise SongError(f"tempo must be {TEMPO_RANGE[0]:g}..{TEMPO_RANGE[1]:g} BPM, "

@@ -5,7 +5,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from drumtutor.core.base.atomic import check_folder
+from drumtutor.cli import outputs
+from drumtutor.core.base.atomic import output_path
 from drumtutor.core.base.errors import DrumtutorError
 
 
@@ -15,7 +16,7 @@ def register(subparsers) -> None:
         description="Render the drummer playing a song to an H.264 MP4 with the song's "
                     "audio, or to an animated GIF.")
     p.add_argument("song", metavar="SONG", help="a song file (.toml)")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.mp4|OUT.gif")
+    outputs.add(p, "OUT.mp4|OUT.gif", "video to write (atomically)")
     p.add_argument("--fps", type=int, default=30, choices=[15, 24, 25, 30, 50, 60],
                    help="frames per second (30)")
     p.add_argument("--size", default="640x360", metavar="WxH", help="frame size (640x360)")
@@ -41,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() == ".gif" and args.fps > 50:
         raise DrumtutorError(f"--fps {args.fps}: a GIF plays at most 50 fps (its delays are "
                              "whole centiseconds and viewers slow shorter ones)")
-    check_folder(out)  # said before minutes of rendering, not after
+    outputs.check(args)  # said before minutes of rendering, not after
     width, height = parse_size(args.size)
     if out.suffix.lower() == ".mp4" and (width % 2 or height % 2):
         raise DrumtutorError(f"--size {args.size}: H.264 needs even width and height")
@@ -68,9 +69,12 @@ def run(args: argparse.Namespace) -> int:
             view.set_drummer(humanoid)
         camera = view.preset(args.camera, pose_at(0.0))
         # The whole song keeps its ringing tail; --seconds cuts picture and sound.
-        result = render_video(out, view, camera, pose_at, seconds, args.fps,
-                              subject.kit, subject.song, progress_bar("render-video"),
-                              to_audio_end=args.seconds is None)
+        # Rendered into a temp file of our own beside OUT, which replaces OUT (fsync,
+        # rename) only when the video is whole: a kill or a failure keeps the old one.
+        with output_path(out) as tmp:
+            result = render_video(tmp, view, camera, pose_at, seconds, args.fps,
+                                  subject.kit, subject.song, progress_bar("render-video"),
+                                  to_audio_end=args.seconds is None)
     finally:
         view.release()
     note = "with audio" if result.audio else "video only"

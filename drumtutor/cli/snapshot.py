@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import argparse
+import io
 import math
 import sys
 from pathlib import Path
 
-from drumtutor.core.base.atomic import write_error
+from drumtutor.cli import outputs
+from drumtutor.core.base.atomic import write_bytes_atomic, write_error
 from drumtutor.core.base.errors import DrumtutorError
 
 
@@ -16,7 +18,7 @@ def register(subparsers) -> None:
         description="Render the 3D view of a kit (or a song's kit and drummer at a time) "
                     "to a PNG file.")
     p.add_argument("source", metavar="SONG|KIT", help="a song or kit file (.toml)")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG to write")
+    outputs.add(p, "OUT.png", "PNG to write (atomically)")
     p.add_argument("--at", type=float, default=0.0, metavar="SECONDS",
                    help="song time to show (default 0)")
     p.add_argument("--size", default="1280x720", metavar="WxH", help="image size (1280x720)")
@@ -50,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
         raise DrumtutorError("the snapshot is written as PNG: name it OUT.png", str(out))
     if args.at < 0:
         raise DrumtutorError(f"--at {args.at}: time must be >= 0")
+    outputs.check(args)
     width, height = parse_size(args.size)
     orbit = _orbit(args.orbit)
     if args.zoom <= 0:
@@ -78,8 +81,12 @@ def run(args: argparse.Namespace) -> int:
         frame = view.render(camera, pose)
     finally:
         view.release()
+    # Encoded in memory, then written atomically: a kill leaves the old PNG or the new one,
+    # never a part of one, and never writes through a link (issue 25).
+    png = io.BytesIO()
+    Image.fromarray(frame).save(png, format="PNG")
     try:
-        Image.fromarray(frame).save(out)
+        write_bytes_atomic(out, png.getvalue())
     except OSError as exc:
         raise write_error(exc, out) from None
     return 0

@@ -9,7 +9,13 @@ files are named ``.NAME.PID.RANDOM.tmp`` (folders ``.NAME.PID.RANDOM.tmpd``), so
 run can tell a dead writer's leftovers from a live one's.
 
 A target without its owner's write bit is read-only: it is not replaced unless the caller
-says the user agreed (``replace_readonly``); the app asks, the command line refuses.
+says the user agreed (``replace_readonly``); the app asks, the command line refuses. A
+target that is not a regular file (a device such as /dev/null, a FIFO, a socket, a
+symbolic link, a folder) is never replaced by any writer here: a rename would swap the
+device node or the link for a plain file (issue 25).
+
+The command line's one rule for its ``-o`` files (``check_output``): an existing output is
+replaced only with ``--force``; devices, FIFOs, sockets, links and read-only files never.
 """
 from __future__ import annotations
 
@@ -42,11 +48,72 @@ class ReadOnlyTarget(SaveError):
     """The file to replace is read-only; ``path`` is that file."""
 
     def __init__(self, path: Path):
-        super().__init__("is read-only: not replaced", str(path))
+        super().__init__("is read-only; nothing written", str(path))
         self.path = Path(path)
 
 
-_TEMP = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_-]+\.tmpd?$")
+class NotAFile(SaveError):
+    """The target is a device, FIFO, socket, link or folder: never replaced."""
+
+    def __init__(self, path: Path, what: str, want: str = "a file"):
+        super().__init__(f"{what}, not {want}; nothing written", str(path))
+        self.path = Path(path)
+
+
+class OutputExists(SaveError):
+    """The command line's output exists and ``--force`` was not given."""
+
+    def __init__(self, path: Path):
+        super().__init__("exists; nothing written (--force replaces it)", str(path))
+        self.path = Path(path)
+
+
+def target_kind(path: str | Path) -> str | None:
+    """What ``path`` is when it is there but not a regular file a writer may replace
+    ("is a device", ...), else None (a regular file, or nothing yet). Looked at with
+    lstat: a link is a link, whatever it points to."""
+    try:
+        st = os.lstat(path)
+    except OSError:
+        return None  # not there (or its folder is not): the write says why, if it fails
+    mode = st.st_mode
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISLNK(mode):
+        return "is a symbolic link"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "is a device"
+    if stat.S_ISFIFO(mode):
+        return "is a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "is a socket"
+    if stat.S_ISDIR(mode):
+        return "is a folder"
+    return "is not a regular file"
+
+
+def check_target(path: str | Path) -> None:
+    """Raises ``NotAFile`` when ``path`` is something no writer may replace."""
+    what = target_kind(path)
+    if what is not None:
+        raise NotAFile(Path(path), what)
+
+
+def check_output(path: str | Path, force: bool = False) -> Path:
+    """The command line's rule for an output file, checked before any work (a render
+    takes minutes): not a device, FIFO, socket, link or folder; not read-only; not an
+    existing file unless ``force``; its folder there. Returns the path."""
+    path = Path(path)
+    check_target(path)
+    check_writable(path)
+    if not force and path.exists():
+        raise OutputExists(path)
+    check_folder(path)
+    return path
+
+
+# ``output_path``'s temp files keep the target's suffix after ``.tmp`` (``.x.png.PID.R.tmp.png``).
+_TEMP = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_-]+\.tmp(?:d|\.[A-Za-z0-9]{1,8})?$")
 # Names left by earlier versions (tempfile.mkstemp): no pid in them.
 _OLD_TEMP = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp$")
 OLD_TEMP_AGE_S = 60.0
@@ -115,6 +182,9 @@ def is_read_only(path: Path) -> bool:
 
 
 def check_writable(path: str | Path, replace_readonly: bool = False) -> None:
+    """Raises when ``path`` may not be replaced: not a regular file (never), or read-only
+    (unless the user agreed)."""
+    check_target(path)
     if not replace_readonly and is_read_only(Path(path)):
         raise ReadOnlyTarget(Path(path))
 
@@ -201,6 +271,11 @@ class AtomicFile:
     def commit(self) -> None:
         if self.tmp is None:
             raise RuntimeError("AtomicFile.commit before write")
+        try:
+            check_target(self.path)  # again: something may have been put there meanwhile
+        except SaveError:
+            self.abort()
+            raise
         try:
             os.replace(self.tmp, self.path)
         except OSError as exc:
@@ -302,10 +377,57 @@ def atomic_writer(path: str | Path, replace_readonly: bool = False) -> Iterator[
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
+        check_target(path)
         os.replace(tmp, path)
     except BaseException as exc:
         if fd >= 0:
             os.close(fd)
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        if isinstance(exc, OSError) and not isinstance(exc, DrumtutorError):
+            raise _save_error(exc, path) from None
+        raise
+    fsync_dir(path.parent)
+
+
+@contextmanager
+def output_path(path: str | Path, replace_readonly: bool = False) -> Iterator[Path]:
+    """A temp file's path beside ``path``, with ``path``'s suffix, for writers that want a
+    name rather than a file object (an image library, ffmpeg): what they leave there
+    replaces ``path`` atomically (fsync, check, rename) when the block ends without an
+    error; on any error, or when nothing was written, ``path`` is untouched and the temp
+    file removed. The temp file is created here (O_EXCL, private), so no one else's file
+    can be behind the name."""
+    path = Path(path)
+    check_writable(path, replace_readonly)
+    try:
+        clean_stale_temps(path.parent, path.name)
+        tmp = path.parent / (temp_name(path.name) + path.suffix)
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600))
+    except OSError as exc:
+        raise _save_error(exc, path) from None
+    try:
+        yield tmp
+        try:
+            mode = stat.S_IMODE(path.stat().st_mode) | (stat.S_IWUSR if replace_readonly else 0)
+        except FileNotFoundError:
+            mode = 0o666 & ~umask()
+        # The writer may have put a file of its own (its rename) at the name: open it
+        # without following a link, and take only a regular file.
+        fd = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+        try:
+            st = os.fstat(fd)
+            if not stat.S_ISREG(st.st_mode) or st.st_size == 0:
+                raise SaveError("nothing was written: the old file is kept", str(path))
+            os.fchmod(fd, mode)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        check_target(path)
+        os.replace(tmp, path)
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
