@@ -1,5 +1,5 @@
-"""The key help: the ? screen lists every key, Escape closes it, the README's tables are
-the same, and every binding of the editors is in them."""
+"""The key help: the ? screen lists every key, Escape closes it, the tables of docs/keys.md
+are the same, and every binding of the editors is in them."""
 from __future__ import annotations
 
 import re
@@ -17,10 +17,10 @@ _NAMES = {"space": "Space", "delete": "Delete", "plus": "+", "minus": "-", "comm
 _ARROWS = {"up", "down", "left", "right"}
 
 
-def readme_tables() -> list[tuple[str, list[tuple[str, str]]]]:
-    text = (ROOT / "README.md").read_text()
-    section = text[text.index("## Keys\n"):]
-    section = section[: section.index("### The 3D view in the terminal")]
+def doc_tables() -> list[tuple[str, list[tuple[str, str]]]]:
+    text = (ROOT / "docs" / "keys.md").read_text()
+    section = text[text.index("## In the app\n"):]
+    section = section[: section.index("## In the second window")]
     out: list[tuple[str, list[tuple[str, str]]]] = []
     for line in section.splitlines():
         if line.startswith("### "):
@@ -32,8 +32,8 @@ def readme_tables() -> list[tuple[str, list[tuple[str, str]]]]:
     return out
 
 
-def test_the_readme_key_tables_match_the_help_screen():
-    assert readme_tables() == [(t, list(rows)) for t, rows in KEY_TABLES]
+def test_the_docs_key_tables_match_the_help_screen():
+    assert doc_tables() == [(t, list(rows)) for t, rows in KEY_TABLES]
 
 
 def _tokens(rows) -> set[str]:
