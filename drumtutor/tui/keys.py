@@ -1,4 +1,4 @@
-"""Every key of the app, in one place: the ``?`` screen shows these tables, the README
+"""Every key of the app, in one place: the ``?`` screen shows these tables, docs/keys.md
 has the same tables (a test compares them), and the short lists under each editor come
 from here too. The bindings themselves live on the widgets."""
 from __future__ import annotations
