@@ -1,7 +1,9 @@
 """``drumtutor check-motion SONG``: how well the drummer plays a song (per stroke and in
 sum): stick on the hitpoint, stick angle, the hand above the surface, joint limits, arm
 crossings, collisions with the kit and the body at every frame, tip and joint speeds,
-thigh clearance, reachability. ``--strict`` exits 1 on any breach."""
+thigh clearance, reachability; and at 240 fps the posture and between-frames rules
+(drumtutor.core.motion.posture): elbows, the hand over the shoulder and its surface, joint
+and tip speeds, snaps, each hand stroke clean or not. ``--strict`` exits 1 on any breach."""
 from __future__ import annotations
 
 import json
@@ -17,7 +19,8 @@ def register(sub) -> None:
     p.add_argument("--strict", action="store_true",
                    help="exit 1 on a breach: a collision deeper than 5 mm, a tip stroke's "
                         "hand not above its surface, an in-air tip speed over 15 m/s, a "
-                        "joint-limit violation or an unreachable stroke")
+                        "joint-limit violation, an unreachable stroke, or a hand stroke that "
+                        "breaches a posture rule (see drumtutor/core/motion/posture.py)")
     p.add_argument("--drummer", metavar="FILE.wrl",
                    help="an H-Anim humanoid to play instead of the default drummer")
     p.set_defaults(func=run)
@@ -55,17 +58,19 @@ def run(args) -> int:
           f"{summary['frames']} frames at {summary['fps']:g} fps")
     print(f"{'time s':>8} {'hitpoint':<16} {'limb':<4} {'vel':>3} {'err mm':>6} {'angle°':>6} "
           f"{'hand mm':>7} {'tip m/s':>7} {'joint°/s':>8} {'limits':>6} {'cross':>5} "
-          f"{'hit mm':>6} reach  deepest pair")
+          f"{'hit mm':>6} reach  clean  deepest pair [posture rules breached]")
     for c in checks:
         ang = "-" if c.stick_angle_deg is None else f"{c.stick_angle_deg:.1f}"
         tip = "-" if c.tip_speed_mps is None else f"{c.tip_speed_mps:.1f}"
         joint = "-" if c.joint_speed_dps is None else f"{c.joint_speed_dps:.0f}"
         hit = f"{c.collision_mm:.1f}" if c.collision_mm > 0 else "-"
         pair = c.collision_pair or ""
+        clean = "-" if c.clean is None else ("ok" if c.clean else "NO")
+        rules = f" [{', '.join(c.rules)}]" if c.rules else ""
         print(f"{c.time:8.3f} {c.hitpoint:<16} {c.limb or '-':<4} {c.velocity:3d} "
               f"{_mm(c.tip_error_m, 2):>6} {ang:>6} {_mm(c.hand_height_m, 0):>7} {tip:>7} "
               f"{joint:>8} {c.limit_violations:6d} {c.crossings:5d} {hit:>6} "
-              f"{'NO' if c.unreachable else 'ok':<5}  {pair}")
+              f"{'NO' if c.unreachable else 'ok':<5}  {clean:<5}  {pair}{rules}")
     s = summary
     lo, hi = s["min_stick_angle_deg"], s["max_stick_angle_deg"]
     angles = "-" if lo is None else f"{lo:.1f}..{hi:.1f}°"
@@ -100,6 +105,16 @@ def run(args) -> int:
         print(f"  ... {len(cols) - 12} more pairs (--json lists them all)")
     print(f"{s['limit_violations']} limit violations, {s['crossings']} crossings, "
           f"{s['unreachable']} unreachable")
+    post = s.get("posture")
+    if post:
+        print(f"posture at {post['fps']:g} fps: {post['clean']} of {post['hand_strokes']} hand "
+              f"strokes clean ({post['clean_share'] * 100:.1f} %); elbow more than "
+              f"{post['bounds']['elbow_behind_m'] * 100:g} cm behind the trunk's plane in "
+              + ", ".join(f"{limb} {v * 100:.1f} %" for limb, v in
+                          post["elbow_behind_frame_share"].items()) + " of frames")
+        for rule, w in post["worst"].items():
+            print(f"  {rule:<19} {post['by_rule'][rule]:4d} strokes; worst {w['value']:g} "
+                  f"({w['limb']} on {w['hitpoint']} at {w['time']:.3f} s)")
     if s["breaches"]:
         print("breaches: " + "; ".join(s["breaches"]))
     else:

@@ -6,7 +6,13 @@ snapping between drums, and every stroke reachable in time?
 ``check_performance`` samples every frame at ``CHECK_FPS`` (the fastest render rate)
 through the collision model (``drumtutor.core.motion.collide``) and gives one record per stroke and
 a summary; ``drumtutor check-motion`` prints them, and ``--strict`` fails on a breach of
-``THRESHOLDS``.
+``THRESHOLDS`` or of a posture rule.
+
+A second pass at ``POSTURE_FPS`` (drumtutor.core.motion.posture: four times the rate, so a
+snap cannot hide between two 60 fps frames) measures each hand stroke by the posture and
+between-frames rules (elbows, the hand over the shoulder and over its surface, joint speeds,
+tip speed, snaps, limits, collisions again) and says whether it is *clean*; the summary's
+``posture`` gives the share of clean hand strokes and the count by rule.
 
 Frames are charged to strokes so a record says what happened around it: a limb's frames to
 its nearest stroke (collisions of that limb, crossings, limits), and the moves *into* a
@@ -19,6 +25,8 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
+from drumtutor.core.hanim import drummer as D
+from drumtutor.core.motion import posture as P
 from drumtutor.core.motion.arms import stick_angle_deg
 from drumtutor.core.motion.collide import ARM_PARTS, LEG_PARTS, CollisionModel, forward_many
 from drumtutor.core.motion.performance import Performance
@@ -68,6 +76,26 @@ class StrokeCheck:
     # forward beyond the seated lean, degrees.
     torso_yaw_deg: float | None = None
     torso_lean_deg: float | None = None
+    # Posture and between-frames figures at POSTURE_FPS (drumtutor.core.motion.posture),
+    # hand strokes only, over the frames nearest this stroke (positions) or the moves into
+    # it (speeds): the elbow's least distance in front of the trunk's frontal plane (mm,
+    # negative: behind), the upper arm's largest angle from hanging, the wrist's largest
+    # height over what it may reach (mm, positive: too high), peak joint speeds, the peak tip
+    # speed in the air, the peak wrist/elbow point speed, the deepest collision of the
+    # limb, arm joint-limit violations; the rules breached and whether the stroke is clean.
+    elbow_forward_mm: float | None = None
+    upper_arm_deg: float | None = None
+    hand_over_shoulder_mm: float | None = None
+    shoulder_speed_dps: float | None = None
+    elbow_speed_dps: float | None = None
+    wrist_speed_dps: float | None = None
+    air_tip_speed_mps: float | None = None
+    snap_mps: float | None = None
+    sub_collision_mm: float | None = None
+    sub_collision_pair: str | None = None
+    arm_limit_violations: int | None = None
+    rules: list[str] | None = None
+    clean: bool | None = None
 
 
 @dataclass
@@ -169,7 +197,18 @@ def _nearest(times: np.ndarray, at: np.ndarray) -> np.ndarray:
     return k
 
 
-def check_performance(perf: Performance, fps: float = CHECK_FPS) -> tuple[list[StrokeCheck], dict]:
+def check_performance(perf: Performance, fps: float = CHECK_FPS,
+                      posture_fps: float | None = P.POSTURE_FPS
+                      ) -> tuple[list[StrokeCheck], dict]:
+    """``posture_fps``: the rate of the posture pass (None: no posture pass)."""
+    out, summary = _check(perf, fps)
+    if posture_fps:
+        summary["posture"] = posture_pass(perf, out, posture_fps)
+        summary["breaches"] = breaches(summary)
+    return out, summary
+
+
+def _check(perf: Performance, fps: float) -> tuple[list[StrokeCheck], dict]:
     late = set(unreachable_strokes(perf.kit, perf.strokes))
     m = perf.kit.world_matrices()
     sw = sweep(perf, fps)
@@ -315,6 +354,130 @@ def _speeds(perf: Performance, sw: Sweep, out: list[StrokeCheck]) -> None:
             out[i].joint = sk.names[joints[j_best[k]]] if wmax[k] > 0 else None
 
 
+SPEED_JOINTS = (("shoulder", "shoulder_speed"), ("elbow", "elbow_speed"), ("wrist", "wrist_speed"))
+
+
+def posture_pass(perf: Performance, out: list[StrokeCheck], fps: float = P.POSTURE_FPS) -> dict:
+    """Fills the posture fields of every hand stroke in ``out`` from a sweep at ``fps``
+    and returns the summary's ``posture`` section."""
+    sw = sweep(perf, fps)
+    times = sw.times
+    sk = perf.rig.skel
+    pos, rot = forward_many(perf.rig, sw.poses)
+    left, up, fwd = P.trunk_frame(pos[:, sk.index(D.L_SHOULDER)], pos[:, sk.index(D.R_SHOULDER)],
+                                  pos[:, sk.index(D.LOWER_SPINE)], pos[:, sk.index(D.UPPER_SPINE)])
+    m = perf.kit.world_matrices()
+    model = sw.model
+    behind_share = {}
+    for g, limb in enumerate(("RH", "LH")):
+        idx = np.array([i for i, c in enumerate(out) if c.limb == limb], int)
+        pre = SIDE_PREFIX[limb]
+        sh, el, wr = (sk.index(f"{pre}_{n}") for n in ("shoulder", "elbow", "wrist"))
+        fwd_e, _, raised = P.elbow_offsets(pos[:, sh], pos[:, el], left, up, fwd, limb)
+        behind_share[limb] = round(float(np.mean(fwd_e < -P.BOUNDS["elbow_behind_m"])), 4) \
+            if len(times) else 0.0
+        if not len(idx) or len(times) < 2:
+            continue
+        impacts = np.array([out[i].time for i in idx])
+        k = P.nearest(times, impacts)
+        kin = P.into(times, impacts)
+        n = len(idx)
+        target_y = np.array([perf.kit.hitpoint_world(out[i].hitpoint, m)[1] for i in idx])
+        over = P.hand_over_shoulder(pos[:, wr, 1], pos[:, sh, 1], times, impacts, target_y)
+        own = P.nearest(impacts, times)  # each stroke's own frame, should none be nearest it
+        e_min = -P.frame_max(k, -fwd_e, own)
+        r_max = P.frame_max(k, raised, own)
+        o_max = P.frame_max(k, over, own)
+        speeds = {}
+        for joint, key in SPEED_JOINTS:
+            j = sk.index(f"{pre}_{joint}")
+            w = P.relative_angular_speed(rot[:, j], rot[:, int(sk.parent[j])], times)
+            speeds[key] = P.per_stroke_max(kin, w, n, 0.0)[0]
+        snap = np.maximum(P.point_speed(pos[:, wr], times), P.point_speed(pos[:, el], times))
+        snap_max = P.per_stroke_max(kin, snap, n, 0.0)[0]
+        stick = next((c for c, b in enumerate(model.body)
+                      if b.kind == "stick" and b.side == limb), None)
+        tip_max = np.zeros(n)
+        if stick is not None:
+            v = P.point_speed(sw.ends[1][:, stick], times)
+            v[P.held_intervals(times, impacts)] = 0.0
+            tip_max = P.per_stroke_max(kin, v, n, 0.0)[0]
+        depth, pair = sw.group_depth[:, g], sw.group_pair[:, g]
+        d_max, d_at = P.per_stroke_max(k, depth.astype(float), n, 0.0)
+        joints = perf.rig.arms[limb].chain.joints
+        a = sw.poses[:, joints]
+        viol = ((a < sk.llimit[joints] - LIMIT_EPS) | (a > sk.ulimit[joints] + LIMIT_EPS)
+                ).reshape(len(a), -1).sum(axis=1)
+        v_acc = np.zeros(n, int)
+        np.add.at(v_acc, k, viol)
+        for s, i in enumerate(idx):
+            c = out[i]
+            c.elbow_forward_mm = round(float(e_min[s]) * 1000.0, 2)
+            c.upper_arm_deg = round(float(r_max[s]), 2)
+            c.hand_over_shoulder_mm = round(float(o_max[s]) * 1000.0, 2)
+            for _, key in SPEED_JOINTS:
+                setattr(c, key + "_dps", round(float(speeds[key][s]), 1))
+            c.air_tip_speed_mps = round(float(tip_max[s]), 3)
+            c.snap_mps = round(float(snap_max[s]), 3)
+            c.sub_collision_mm = round(max(float(d_max[s]), 0.0) * 1000.0, 2)
+            f = d_at[s]
+            c.sub_collision_pair = (model.pair_names[pair[f]]
+                                    if f >= 0 and depth[f] > 0.0 and pair[f] >= 0 else None)
+            c.arm_limit_violations = int(v_acc[s])
+            c.rules = stroke_rules(c)
+            c.clean = not c.rules
+    return posture_summary(out, fps, behind_share)
+
+
+def stroke_rules(c: StrokeCheck) -> list[str]:
+    """The posture rules (drumtutor.core.motion.posture.RULES) a hand stroke breaches."""
+    b = P.BOUNDS
+    hits = {
+        "collision": (c.sub_collision_mm or 0.0) > b["collision_mm"],
+        "elbow_behind": c.elbow_forward_mm is not None
+        and -c.elbow_forward_mm > b["elbow_behind_m"] * 1000.0,
+        "upper_arm_raised": (c.upper_arm_deg or 0.0) > b["upper_arm_deg"],
+        "hand_over_shoulder": (c.hand_over_shoulder_mm or -1.0) > b["hand_over_shoulder_m"] * 1000.0,
+        "hand_below_surface": P.hand_height_breach(c.hand_height_m, c.kind),
+        "shoulder_speed": (c.shoulder_speed_dps or 0.0) > b["shoulder_speed_dps"],
+        "elbow_speed": (c.elbow_speed_dps or 0.0) > b["elbow_speed_dps"],
+        "wrist_speed": (c.wrist_speed_dps or 0.0) > b["wrist_speed_dps"],
+        "tip_speed": (c.air_tip_speed_mps or 0.0) > b["tip_speed_mps"],
+        "snap": (c.snap_mps or 0.0) > b["snap_mps"],
+        "joint_limits": bool(c.arm_limit_violations),
+        "unreachable": bool(c.unreachable),
+    }
+    return [r for r in P.RULES if hits[r]]
+
+
+# What each rule's worst case is judged by: the stroke field and whether larger is worse.
+RULE_FIGURE = {
+    "collision": ("sub_collision_mm", 1), "elbow_behind": ("elbow_forward_mm", -1),
+    "upper_arm_raised": ("upper_arm_deg", 1), "hand_over_shoulder": ("hand_over_shoulder_mm", 1),
+    "hand_below_surface": ("hand_height_m", -1), "shoulder_speed": ("shoulder_speed_dps", 1),
+    "elbow_speed": ("elbow_speed_dps", 1), "wrist_speed": ("wrist_speed_dps", 1),
+    "tip_speed": ("air_tip_speed_mps", 1), "snap": ("snap_mps", 1),
+    "joint_limits": ("arm_limit_violations", 1), "unreachable": ("tip_error_m", 1),
+}
+
+
+def posture_summary(out: list[StrokeCheck], fps: float, behind_share: dict) -> dict:
+    hand = [c for c in out if c.limb in ("RH", "LH") and c.rules is not None]
+    by_rule = {r: sum(r in c.rules for c in hand) for r in P.RULES}
+    worst = {}
+    for r, (name, sign) in RULE_FIGURE.items():
+        bad = [c for c in hand if r in c.rules and getattr(c, name) is not None]
+        if bad:
+            w = max(bad, key=lambda c: sign * getattr(c, name))
+            worst[r] = {"value": getattr(w, name), "time": round(w.time, 4), "limb": w.limb,
+                        "hitpoint": w.hitpoint}
+    clean = sum(c.clean for c in hand)
+    return {"fps": float(fps), "hand_strokes": len(hand), "clean": clean,
+            "clean_share": round(clean / len(hand), 6) if hand else 1.0,
+            "by_rule": by_rule, "worst": worst, "elbow_behind_frame_share": behind_share,
+            "bounds": dict(P.BOUNDS)}
+
+
 def _collisions(sw: Sweep, floor_mm: float = 1.0) -> list[dict]:
     """Pairs that penetrate deeper than ``floor_mm`` anywhere, deepest first."""
     if not len(sw.times):
@@ -419,6 +582,11 @@ def breaches(summary: dict) -> list[str]:
         out.append(f"{summary['limit_violations']} joint-limit violations")
     if summary["unreachable"]:
         out.append(f"{summary['unreachable']} unreachable strokes")
+    post = summary.get("posture")
+    if post and post["clean"] < post["hand_strokes"]:
+        rules = ", ".join(f"{r} {n}" for r, n in post["by_rule"].items() if n)
+        out.append(f"posture: {post['hand_strokes'] - post['clean']} of {post['hand_strokes']} "
+                   f"hand strokes not clean at {post['fps']:g} fps ({rules})")
     return out
 
 
