@@ -117,7 +117,8 @@ def step_columns(meter: Meter, length: int) -> list[int]:
 
 def meter_label(meter: Meter) -> str:
     groups = {(6, 8): "2 dotted quarters", (9, 8): "3 dotted quarters",
-              (12, 8): "4 dotted quarters", (7, 8): "2+2+3 eighths"}
+              (12, 8): "4 dotted quarters", (5, 8): "3+2 eighths",
+              (7, 8): "2+2+3 eighths"}
     return f"{meter}   " + groups.get((meter.numerator, meter.denominator),
                                        f"{meter.numerator} quarter beats")
 

@@ -78,7 +78,7 @@ def test_old_files_load_and_new_keys_need_version_3(default_kit, tmp_path):
 
 @pytest.mark.parametrize("block,message", [
     ('meter = "6/8"\nlength = 32', "1..24"),  # longer than a bar of its own meter
-    ('meter = "5/8"\nlength = 20', "5/8 is not supported"),
+    ('meter = "11/8"\nlength = 32', "11/8 is not supported"),
     ("tempo = 0.5\nlength = 32", "tempo"),
     ('meter = "6/8"\nlength = 24\n[blocks.notes]\n"snare/head" = ["8+:100"]',
      "triplet offsets exist where the beat divides in two (2/4, 4/4, 5/4, 7/4), not in 6/8"),

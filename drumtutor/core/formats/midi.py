@@ -91,7 +91,7 @@ def read(path: str | Path, kit, pitch_map: str = "auto") -> tuple[Song, Report]:
             report.substitutions[target.substitute] += 1
         mapped.append((h, snd, target))
     mapped.sort(key=lambda m: (m[0].seconds, m[0].pitch))
-    graces = _find_graces(mapped, kit, perf)
+    graces = _find_graces(mapped, kit, perf, lambda t: _grid_tick(t, meters))
     exact = all(abs(h.beats * TICKS_PER_QUARTER - round(h.beats * TICKS_PER_QUARTER)) < EXACT
                 for i, (h, _, _) in enumerate(mapped) if i not in graces.consumed)
     placings = []
@@ -263,8 +263,20 @@ class _Graces:
         self.consumed: set[int] = set()  # indices that became grace notes
 
 
-def _find_graces(mapped, kit, perf) -> _Graces:
-    """Softer strokes just before another on the same drum (stick hitpoints only)."""
+def _grid_tick(t: float, meters) -> int:
+    """Where a hit at tick ``t`` lands on the song's grid (our own files: on their tick)."""
+    if abs(t - round(t)) < EXACT:
+        return round(t)
+    return _snap(t, meters_at(meters, t).allows_offsets)
+
+
+def _find_graces(mapped, kit, perf, grid_tick) -> _Graces:
+    """Softer strokes just before another on the same drum (stick hitpoints only).
+
+    A gap counts as a grace's when it is one as played or as it lands on the grid: two
+    strokes 53 ms apart that the grid puts 42 ms apart are written as a flam, since a file
+    exported from the song plays them 42 ms apart and a second import must read the same
+    song (``grid_tick``: a hit's tick on the grid)."""
     from drumtutor.core.kit.catalog import STICK_KINDS
 
     kinds = {r.id: r.hitpoint.kind for r in kit.hitpoints()}
@@ -288,8 +300,13 @@ def _find_graces(mapped, kit, perf) -> _Graces:
                 p = mapped[j][0]
                 nxt = mapped[chain[-1]][0] if chain else h
                 gap = nxt.seconds - p.seconds
-                if not (FLAM_MIN_S <= gap <= limit) or p.velocity > h.velocity \
-                        or h.seconds - p.seconds > DRAG_MAX_S:
+                tick_s = step_s / 3
+                grid_gap = (grid_tick(nxt.beats * TICKS_PER_QUARTER)
+                            - grid_tick(p.beats * TICKS_PER_QUARTER)) * tick_s
+                grid_span = (grid_tick(h.beats * TICKS_PER_QUARTER)
+                             - grid_tick(p.beats * TICKS_PER_QUARTER)) * tick_s
+                if gap < FLAM_MIN_S or min(gap, grid_gap) > limit or p.velocity > h.velocity \
+                        or min(h.seconds - p.seconds, grid_span) > DRAG_MAX_S:
                     break
                 chain.append(j)
             if chain:

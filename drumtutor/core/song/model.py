@@ -14,14 +14,16 @@ TEMPO_RANGE = (1.0, 200.0)
 VELOCITY_RANGE = (1, 128)
 OFFSETS = (-1, 0, 1)
 # The meters drummers play every day. A bar of n/d is n * 32 / d steps of 1/32.
-SUPPORTED_METERS = ((2, 4), (3, 4), (4, 4), (5, 4), (7, 4), (6, 8), (7, 8), (9, 8), (12, 8))
+SUPPORTED_METERS = ((2, 4), (3, 4), (4, 4), (5, 4), (7, 4), (5, 8), (6, 8), (7, 8), (9, 8),
+                    (12, 8))
 # Triplet offsets (thirds of a 1/32 step) exist where the quarter-note beat divides in two.
 # SPEC §3 keeps the thesis's rule as the minimum: 4/4 yes, 3/4 no; compound and odd eighth
 # meters are already grouped in threes, so they have none either.
 OFFSET_METERS = ((2, 4), (4, 4), (5, 4), (7, 4))
-# Beat groups of the /8 meters, in eighth notes: compound meters in dotted quarters, 7/8 as
-# the common 2+2+3.
-EIGHTH_GROUPS = {6: (3, 3), 7: (2, 2, 3), 9: (3, 3, 3), 12: (3, 3, 3, 3)}
+# Beat groups of the /8 meters, in eighth notes: compound meters in dotted quarters, the odd
+# ones as they are most often counted: 5/8 as 3+2 (merengue, Balkan and prog grooves), 7/8
+# as 2+2+3.
+EIGHTH_GROUPS = {5: (3, 2), 6: (3, 3), 7: (2, 2, 3), 9: (3, 3, 3), 12: (3, 3, 3, 3)}
 STEPS_PER_EIGHTH = STEPS_PER_QUARTER // 2
 
 HANDS = ("R", "L")
@@ -55,7 +57,7 @@ class Meter:
     @property
     def beats(self) -> tuple[int, ...]:
         """The step where each beat of one bar starts: quarters in x/4, dotted quarters in
-        the compound meters, 2+2+3 eighths in 7/8."""
+        the compound meters, 3+2 eighths in 5/8, 2+2+3 in 7/8."""
         if self.denominator == 8 and self.numerator in EIGHTH_GROUPS:
             out, at = [], 0
             for g in EIGHTH_GROUPS[self.numerator]:
