@@ -8,7 +8,7 @@ import math
 from drumtutor.core.base import limits
 from drumtutor.core.base.errors import DrumtutorError
 
-_FILE_ARGS = ("song", "source", "kit", "files", "path")
+_FILE_ARGS = ("song", "source", "file", "kit", "files", "path")
 
 
 def subject_file(args) -> str | None:

@@ -4,6 +4,7 @@ role an instrument plays in a drum kit, guessed from its name.
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,14 +50,28 @@ def text(el, name: str, default: str = "") -> str:
     return (c.text or "").strip() if c is not None and c.text is not None else default
 
 
-def number(el, name: str, default: float) -> float:
+# No number Hydrogen writes comes near this; a larger one (``<velocity>1e308``) would
+# overflow the arithmetic after it (x 128, rounding) far from where it was read.
+MAX_NUMBER = 1e9
+
+
+def number(el, name: str, default: float, file: str | Path | None = None,
+           where: str | None = None) -> float:
+    """The number in ``el``'s child ``name``; ``default`` when missing, not a number, NaN
+    or infinite; one larger than ``MAX_NUMBER`` either way is refused, naming ``file``
+    and ``where``."""
+    raw = text(el, name, "")
     try:
-        v = float(text(el, name, ""))
+        v = float(raw)
     except ValueError:
         return default
-    import math
-
-    return v if math.isfinite(v) else default
+    if not math.isfinite(v):
+        return default
+    if abs(v) > MAX_NUMBER:
+        place = f"{where}: <{name}>" if where else f"<{name}>"
+        raise HydrogenError(f"{raw[:40]} is out of range (at most {MAX_NUMBER:g} either way)",
+                            file, place)
+    return v
 
 
 @dataclass
@@ -77,22 +92,27 @@ class H2Instrument:
     layers: list[H2Layer] = field(default_factory=list)
 
 
-def instruments(root) -> list[H2Instrument]:
-    """The instruments of a drumkit_info or song root: layers under instrumentComponent
-    (Hydrogen >= 0.9.7), directly under the instrument, or a lone ``filename`` (old kits)."""
+def instruments(root, file: str | Path | None = None) -> list[H2Instrument]:
+    """The instruments of a drumkit_info or song root (in ``file``, named in errors):
+    layers under instrumentComponent (Hydrogen >= 0.9.7), directly under the instrument,
+    or a lone ``filename`` (old kits)."""
     out = []
     lst = root.find("instrumentList")
     for el in (lst.findall("instrument") if lst is not None else []):
+        where = f"instrument {text(el, 'id')}"
         ins = H2Instrument(text(el, "id"), text(el, "name") or f"instrument {text(el, 'id')}",
-                           number(el, "volume", 1.0), number(el, "gain", 1.0),
-                           int(number(el, "muteGroup", -1)))
+                           number(el, "volume", 1.0, file, where),
+                           number(el, "gain", 1.0, file, where),
+                           int(number(el, "muteGroup", -1, file, where)))
         layers = [ly for comp in el.findall("instrumentComponent") for ly in comp.findall("layer")]
         layers += el.findall("layer")
         for ly in layers:
             fn = text(ly, "filename")
             if fn:
-                ins.layers.append(H2Layer(fn, number(ly, "min", 0.0), number(ly, "max", 1.0),
-                                          number(ly, "gain", 1.0)))
+                at = f"{where} layer {fn[:40]!r}"
+                ins.layers.append(H2Layer(fn, number(ly, "min", 0.0, file, at),
+                                          number(ly, "max", 1.0, file, at),
+                                          number(ly, "gain", 1.0, file, at)))
         if not ins.layers and text(el, "filename"):
             ins.layers.append(H2Layer(text(el, "filename"), 0.0, 1.0))
         out.append(ins)

@@ -71,18 +71,58 @@ def installed_kits() -> dict[str, Path]:
     return out
 
 
+def kit_xml(p: Path) -> Path | None:
+    """The drumkit.xml of ``p`` when ``p`` is a Hydrogen kit: a folder holding a regular
+    ``drumkit.xml``, or that file itself. Any other file is not a kit, whatever it holds:
+    taking a named file's folder as the kit's let a song make ``~`` a kit (issue 25)."""
+    xml = p if p.name == "drumkit.xml" else p / "drumkit.xml"
+    try:
+        if xml.is_file():
+            return xml
+    except OSError:
+        pass
+    return None
+
+
 def locate(spec: str | Path) -> Path:
     """A kit name, a kit folder or a drumkit.xml -> the drumkit.xml."""
-    p = Path(spec).expanduser()
-    if p.is_file():
-        return p
-    if p.is_dir() and (p / "drumkit.xml").is_file():
-        return p / "drumkit.xml"
+    xml = kit_xml(Path(spec).expanduser())
+    if xml is not None:
+        return xml
     kits = installed_kits()
     if str(spec) in kits:
         return kits[str(spec)]
     names = ", ".join(kits) or "none installed"
-    raise HydrogenError(f"no Hydrogen drumkit {str(spec)!r} (installed: {names})")
+    raise HydrogenError(f"no Hydrogen drumkit {str(spec)!r} (a folder holding drumkit.xml, or "
+                        f"an installed kit's name: {names})")
+
+
+def locate_for_song(spec: str, song: Path, where: str = "<drumkit>") -> Path:
+    """The drumkit.xml of the kit a song names in ``<drumkit>``: an installed kit's name,
+    or a path (``~`` expanded, relative to the song's folder) to a kit folder that lies in
+    the song's folder tree or in Hydrogen's kit folders, like any other reference a file
+    makes (``confine``). Anything else is refused, naming the song and the place."""
+    installed = installed_kits()
+    if "/" not in spec and "\\" not in spec and not spec.startswith("~"):
+        if spec in installed:
+            return installed[spec]
+        names = ", ".join(installed) or "none installed"
+        raise HydrogenError(f"no installed Hydrogen drumkit {spec!r} (installed: {names}): "
+                            "give one of ours with --kit", song, where)
+    p = Path(spec).expanduser()
+    if not p.is_absolute():
+        p = song.parent / p
+    xml = kit_xml(p)
+    if xml is None:
+        raise HydrogenError(f"{spec!r} is not a Hydrogen drumkit (a folder holding drumkit.xml, "
+                            "or an installed kit's name): nothing imported", song, where)
+    roots = [confine.song_root(song), *search_dirs()]
+    if not any(confine.inside(xml.parent, r) for r in roots):
+        real = os.path.realpath(xml.parent)
+        raise HydrogenError(f"the drumkit {real} lies outside the song's folder tree "
+                            f"({roots[0]}) and Hydrogen's kit folders: nothing imported",
+                            song, where)
+    return xml
 
 
 def is_hydrogen_kit(spec: str | Path) -> bool:
@@ -114,14 +154,16 @@ def levels_of(ins: H2Instrument, folder: Path, imp: KitImport) -> list[DynamicLe
     out: list[DynamicLevel] = []
     layers = sorted(ins.layers, key=lambda ly: (ly.vmin, ly.vmax))
     for ly in layers:
-        src = folder / ly.filename
         # A drumkit's samples lie in its folder (docs/decisions/0011): a name with '..',
-        # an absolute one or a link leading out is not read, nor later copied.
-        if confine.name_problem(ly.filename) or not confine.inside(src, folder):
+        # an absolute one, a link leading out (links resolved) or anything but a regular
+        # file is not read, nor later copied.
+        try:
+            src = confine.sound_file(folder, ly.filename)
+        except confine.Outside:
             imp.lines.append(f"{ins.name}: sample {ly.filename!r} lies outside the drumkit's "
                              "folder: layer left out")
             continue
-        if not src.is_file():
+        if src is None:
             imp.lines.append(f"{ins.name}: sample {ly.filename!r} not found: layer left out")
             continue
         if src.suffix.lower() in (".aif", ".aiff", ".aifc"):
@@ -180,8 +222,8 @@ def from_root(root, xml: Path, folder: Path, name: str) -> KitImport:
                                 or text(root, "licence")) if x)
     kit.info = f"Imported from Hydrogen's drumkit {name}" + (f" ({who})" if who else "")
     imp = KitImport(kit, xml)
-    inst = [i for i in instruments(root) if i.layers]
-    for i in instruments(root):
+    inst = [i for i in instruments(root, xml) if i.layers]
+    for i in instruments(root, xml):
         imp.names[i.id] = i.name
     taken: dict[str, str] = {}  # our hitpoint -> the instrument name playing it
     placed: list[tuple[H2Instrument, str, str | None]] = []

@@ -81,14 +81,14 @@ def read(path: str | Path, kit=None):
                          if text(i, "drumkit")), "")
         if not kit_name:
             raise HydrogenError("the song names no drumkit: give one of ours with --kit", path)
-        folder = h2kit.locate(kit_name).parent
+        folder = h2kit.locate_for_song(kit_name, path).parent
         imp = h2kit.from_root(root, path, folder, kit_name)
         kit = imp.kit
         report.remarks += [f"kit {kit_name}: {line}" for line in imp.lines]
     kmap = KitMap(kit)
     targets: dict[str, tuple[str, str | None]] = {}
     names = {}
-    for ins in instruments(root):
+    for ins in instruments(root, path):
         names[ins.id] = ins.name
         if imp is not None and ins.id in imp.hitpoints:
             targets[ins.id] = imp.hitpoints[ins.id]
@@ -97,7 +97,7 @@ def read(path: str | Path, kit=None):
         tg = kmap.target(snd) if snd is not None else None
         if tg is not None:
             targets[ins.id] = (tg.hitpoint, tg.hihat)
-    bpm = number(root, "bpm", 120.0)
+    bpm = number(root, "bpm", 120.0, path)
     lo, hi = TEMPO_RANGE
     if not lo <= bpm <= hi:
         report.remarks.append(f"tempo {bpm:g} BPM is outside {lo:g}..{hi:g}: set to the limit")
@@ -105,15 +105,16 @@ def read(path: str | Path, kit=None):
     for key, what in (("humanize_time", "humanize time"), ("humanize_velocity",
                                                            "humanize velocity"),
                       ("swing_factor", "swing")):
-        v = number(root, key, 0.0)
+        v = number(root, key, 0.0, path)
         if v:
             report.remarks.append(f"{what} {v:g} is not imported: the song plays as written")
     patterns = {}
     meters_seen: Counter = Counter()
     plist = root.find("patternList")
     for p in (plist.findall("pattern") if plist is not None else []):
-        size = int(number(p, "size", 192))
-        den = int(number(p, "denominator", 4))
+        at = f"pattern {text(p, 'name')[:40]!r}"
+        size = int(number(p, "size", 192, path, at))
+        den = int(number(p, "denominator", 4, path, at))
         # Hydrogen >= 0.9.4: pattern/noteList; older: pattern/sequenceList/sequence/noteList.
         notes = [n for nl in [p.find("noteList"), *p.findall("sequenceList/sequence/noteList")]
                  if nl is not None for n in nl.findall("note")]
@@ -144,7 +145,8 @@ def read(path: str | Path, kit=None):
         meters.append((h2_at // H2_PER_TICK, meter))
         for c in known:
             for n in patterns[c][1]:
-                pos = int(number(n, "position", 0))
+                where = f"pattern {c!r} note"
+                pos = int(number(n, "position", 0, path, where))
                 if not 0 <= pos < length:
                     continue
                 report.notes_in += 1
@@ -165,9 +167,10 @@ def read(path: str | Path, kit=None):
                     report.remarks.append(f"{at_s:8.3f} s  {where}: {name} off the grid, moved "
                                           f"{(q - pos) * sec_per_h2 * 1000:+.1f} ms")
                 report.errors_ms.append(abs(q - pos) * sec_per_h2 * 1000.0)
-                vel = min(128, max(1, round(number(n, "velocity", 0.8) * 128)))
+                vel = min(128, max(1, round(number(n, "velocity", 0.8, path, where) * 128)))
                 hid, state = targets[iid]
-                if number(n, "leadlag", 0.0) or number(n, "probability", 1.0) != 1.0:
+                if number(n, "leadlag", 0.0, path, where) \
+                        or number(n, "probability", 1.0, path, where) != 1.0:
                     report.remarks.append(f"{at_s:8.3f} s  {where}: {name}: lead/lag and "
                                           "probability are not imported")
                 placings.append(Placing((h2_at + q) // H2_PER_TICK, hid, vel, state, None,
