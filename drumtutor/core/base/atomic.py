@@ -112,8 +112,7 @@ def check_output(path: str | Path, force: bool = False) -> Path:
     return path
 
 
-# ``output_path``'s temp files keep the target's suffix after ``.tmp`` (``.x.png.PID.R.tmp.png``).
-_TEMP = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_-]+\.tmp(?:d|\.[A-Za-z0-9]{1,8})?$")
+_TEMP = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_-]+\.tmpd?$")
 # Names left by earlier versions (tempfile.mkstemp): no pid in them.
 _OLD_TEMP = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp$")
 OLD_TEMP_AGE_S = 60.0
@@ -317,6 +316,8 @@ def staging_dir(final: Path) -> Iterator[Path]:
     try:
         yield stage
     except OSError as exc:
+        if isinstance(exc, DrumtutorError):
+            raise  # already says what and where
         raise _save_error(exc, final) from None
     finally:
         if stage.exists():
@@ -394,29 +395,25 @@ def atomic_writer(path: str | Path, replace_readonly: bool = False) -> Iterator[
 
 @contextmanager
 def output_path(path: str | Path, replace_readonly: bool = False) -> Iterator[Path]:
-    """A temp file's path beside ``path``, with ``path``'s suffix, for writers that want a
-    name rather than a file object (an image library, ffmpeg): what they leave there
-    replaces ``path`` atomically (fsync, check, rename) when the block ends without an
-    error; on any error, or when nothing was written, ``path`` is untouched and the temp
-    file removed. The temp file is created here (O_EXCL, private), so no one else's file
-    can be behind the name."""
+    """A path with ``path``'s name in a new private folder beside it, for writers that want
+    a name rather than a file object (an image library, ffmpeg, a writer with temp files
+    of its own): what they leave there replaces ``path`` atomically (fsync, check, rename)
+    when the block ends without an error. On any error, or when nothing was written,
+    ``path`` is untouched and the folder removed; a kill leaves only the folder, named as
+    a staging folder (``.NAME.PID.RANDOM.tmpd``), which the next save removes."""
     path = Path(path)
     check_writable(path, replace_readonly)
-    try:
-        clean_stale_temps(path.parent, path.name)
-        tmp = path.parent / (temp_name(path.name) + path.suffix)
-        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600))
-    except OSError as exc:
-        raise _save_error(exc, path) from None
-    try:
+    with staging_dir(path) as stage:
+        tmp = stage / path.name
         yield tmp
         try:
             mode = stat.S_IMODE(path.stat().st_mode) | (stat.S_IWUSR if replace_readonly else 0)
         except FileNotFoundError:
             mode = 0o666 & ~umask()
-        # The writer may have put a file of its own (its rename) at the name: open it
-        # without following a link, and take only a regular file.
-        fd = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+        try:
+            fd = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+        except FileNotFoundError:
+            raise SaveError("nothing was written: the old file is kept", str(path)) from None
         try:
             st = os.fstat(fd)
             if not stat.S_ISREG(st.st_mode) or st.st_size == 0:
@@ -427,12 +424,4 @@ def output_path(path: str | Path, replace_readonly: bool = False) -> Iterator[Pa
             os.close(fd)
         check_target(path)
         os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        if isinstance(exc, OSError) and not isinstance(exc, DrumtutorError):
-            raise _save_error(exc, path) from None
-        raise
     fsync_dir(path.parent)
