@@ -27,6 +27,10 @@ COMMANDS: list[str] = [
     "export_groove",
     "export_musicxml",
     "view",
+    "score",
+    "record",
+    "midi_ports",
+    "progress",
 ]
 
 
