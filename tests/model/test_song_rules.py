@@ -24,7 +24,7 @@ from drumtutor.core.edit.document import (
     StrikeCell,
 )
 from drumtutor.core.song.model import Block, Song
-from drumtutor.core.song.rules import check_note
+from drumtutor.core.song.rules import check_note, song_violations
 from drumtutor.core.timeline.strokes import strokes
 
 
@@ -52,13 +52,20 @@ def test_rule_2_two_hitpoints_of_one_drum(doc):
     assert check_note(doc.kit, doc.song, 0, "snare/rim", 1)
 
 
-def test_rule_3_hihat_pedal_and_stick_on_the_hihat(doc):
+def test_rule_3_the_foot_chick_under_a_stick_stroke_is_allowed(doc):
+    """The thesis refused the pedal and a stick on the hi-hat at one instant; drummers play
+    it all the time (a stroke with the foot's chick under it), closed or as the cymbals
+    close. Two sticks on one hi-hat at once are still refused."""
     doc.apply(SetNote(0, "hihat/pedal", 8))
-    v = check_note(doc.kit, doc.song, 0, "hihat/bow", 8)
-    assert not v and "hi-hat pedal" in v.reason
-    doc.apply(SetNote(0, "hihat/bow", 4))
-    v = check_note(doc.kit, doc.song, 0, "hihat/pedal", 4)
-    assert not v and "hi-hat pedal" in v.reason
+    assert check_note(doc.kit, doc.song, 0, "hihat/bow", 8)
+    assert check_note(doc.kit, doc.song, 0, "hihat/bow", 8, hihat="half")
+    doc.apply(SetNote(0, "hihat/bow", 4, hihat="open"))
+    assert check_note(doc.kit, doc.song, 0, "hihat/pedal", 4)
+    doc.apply(SetNote(0, "hihat/bow", 8))
+    doc.apply(SetNote(0, "hihat/edge", 12))
+    v = check_note(doc.kit, doc.song, 0, "hihat/bow", 12)  # two sticks on one cymbal: no
+    assert not v and "same drum" in v.reason
+    assert song_violations(doc.kit, doc.song) == []
 
 
 def test_offsets_only_in_4_4_and_within_the_block(doc):

@@ -1,5 +1,6 @@
 """The editor's automatic constraints (SPEC §3): a note is refused when the rhythm would
-become unplayable. One function, ``check_note``, says whether a note may go somewhere and
+become unplayable. One change from the thesis: the hi-hat pedal and a stick stroke on the
+hi-hat at one instant are allowed (a foot "chick" under the stick, as drummers play). One function, ``check_note``, says whether a note may go somewhere and
 why not; ``song_violations`` finds every violation in a whole song (for file checks).
 
 An *instant* is a (step, offset) pair inside a block: notes on the same step with different
@@ -77,9 +78,11 @@ def check_instant(kit: Kit, hits: list[str], notes: dict[str, Note] | None = Non
         if part.role == "hihat":
             feet = [h for h in hs if refs[h].hitpoint.kind not in STICK_KINDS]
             stick = [h for h in hs if refs[h].hitpoint.kind in STICK_KINDS]
-            if feet and stick:
-                return Verdict(False, f"the hi-hat pedal ({feet[0]}) and a stick on the hi-hat "
-                                      f"({stick[0]}) at the same instant")
+            if len(feet) == 1 and len(stick) == 1:
+                # The foot's "chick" under a stick stroke is played all the time (the thesis
+                # refused it; real grooves are full of it), in whatever state the stick
+                # finds the cymbals as the foot brings them together.
+                continue
         return Verdict(False, f"two hitpoints of the same drum at once ({', '.join(hs)})")
     return OK
 
