@@ -149,6 +149,8 @@ def read_take(path: str | Path, kit: Kit, pitch_map: str = "auto") -> TakeFile:
     path = Path(path)
     perf = read_midi(path)
     tempo = perf.tempos[0][1] if perf.tempos and perf.tempos[0][0] <= 1e-9 else 120.0
+    # MIDI stores whole microseconds a quarter: 90 BPM reads back as 89.99995.
+    tempo = round(tempo, 3)
     lead_beats, loops, block = _take_text(path)
     lead_s = lead_beats * 60.0 / tempo
     name = guess_map(h.pitch for h in perf.hits) if pitch_map == "auto" else pitch_map
@@ -207,5 +209,11 @@ def load_scores(folder: Path | None = None) -> tuple[list[tuple[Path, dict]], li
             bad.append(f"{p}: not a take score: skipped")
             continue
         out.append((p, doc))
-    out.sort(key=lambda x: (str(x[1].get("recorded", "")), str(x[0])))
+    out.sort(key=lambda x: (str(x[1].get("recorded", "")), _order(x[0])))
     return out, bad
+
+
+def _order(p: Path) -> tuple[str, int]:
+    """Takes of the same second in the order they were saved (``T``, ``T-2``, ``T-3``)."""
+    m = re.fullmatch(r"([0-9]{8}-[0-9]{6})(?:-([0-9]+))?", p.stem)
+    return (m.group(1), int(m.group(2) or 1)) if m else (p.stem, 1)
