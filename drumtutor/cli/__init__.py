@@ -1,7 +1,11 @@
 """``drumtutor`` command line. Each subcommand lives in its own module here and
 registers itself through ``register(subparsers)``; ``COMMANDS`` lists them in help order.
 
-Exit codes: 0 ok, 1 bad input, 2 usage.
+Exit codes: 0 ok, 1 bad input, 2 usage (one line: ``drumtutor: COMMAND: what is wrong
+(drumtutor COMMAND --help)``, not argparse's usage block).
+
+What a subcommand prints reaches the terminal through ``terminal_text.Shown``: control
+characters in titles and file names are shown escaped, never obeyed.
 """
 from __future__ import annotations
 
@@ -11,6 +15,7 @@ import os
 import sys
 
 from drumtutor.core.base.errors import DrumtutorError
+from drumtutor.core.base.terminal_text import Shown, shown
 
 # Module names under drumtutor.cli, in the order --help lists them.
 COMMANDS: list[str] = [
@@ -32,6 +37,16 @@ COMMANDS: list[str] = [
     "midi_ports",
     "progress",
 ]
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with a one-line error: a bad option value (``--tempo fast``) is said in
+    one line naming the command and where its help is, instead of the usage block."""
+
+    def error(self, message: str):
+        cmd = self.prog.removeprefix("drumtutor").strip()
+        where = f"{cmd}: " if cmd else ""
+        self.exit(2, shown(f"drumtutor: {where}{message} (see {self.prog} --help)") + "\n")
 
 
 def _app_arguments(parser: argparse.ArgumentParser) -> None:
@@ -71,7 +86,7 @@ def _app_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="drumtutor",
         usage="drumtutor [SONG|KIT] [--kit KIT] [--graphics MODE] [--drummer FILE.wrl]\n       drumtutor SUBCOMMAND ...",
         description="Learn drum-kit playing: build your kit, type a rhythm, watch a drummer "
@@ -106,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     words = _positional_words(argv)
     subcommands = {c.replace("_", "-").strip("-") for c in COMMANDS}  # import_ -> import
     if words and words[0] not in subcommands:
-        app_parser = argparse.ArgumentParser(prog="drumtutor")
+        app_parser = OneLineParser(prog="drumtutor")
         app_parser.add_argument("path", metavar="SONG|KIT")
         _app_arguments(app_parser)
         args = app_parser.parse_args(argv)
@@ -114,6 +129,22 @@ def main(argv: list[str] | None = None) -> int:
     else:
         args = parser.parse_args(argv)
         args.path = None
+    if args.command is None:  # the app: Textual owns the terminal's streams
+        return _run(args)
+    out, err = sys.stdout, sys.stderr
+    # Newlines and tabs as they are; on stderr a progress bar's carriage return too.
+    sys.stdout, sys.stderr = Shown(out), Shown(err, keep="\n\t\r")
+    try:
+        return _run(args)
+    finally:
+        sys.stdout, sys.stderr = out, err
+
+
+def _say(text: str) -> None:
+    print(shown(text), file=sys.stderr)
+
+
+def _run(args) -> int:
     try:
         from drumtutor.cli.options import check_options
 
@@ -125,11 +156,11 @@ def main(argv: list[str] | None = None) -> int:
                            max_fps=args.max_fps, low_bandwidth=args.low_bandwidth)
         return int(args.func(args) or 0)
     except DrumtutorError as exc:
-        print(f"drumtutor: {exc}", file=sys.stderr)
+        _say(f"drumtutor: {exc}")
         return 1
     except MemoryError:
-        print(f"drumtutor: {_subject(args)}out of memory (a limit should have refused this: "
-              "please report it)", file=sys.stderr)
+        _say(f"drumtutor: {_subject(args)}out of memory (a limit should have refused this: "
+             "please report it)")
         return 1
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -139,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         from drumtutor.core.base.errors import one_line
 
         where = exc.filename or _subject(args).rstrip(": ")
-        print(one_line(f"drumtutor: {where}: {exc.strerror or exc}"), file=sys.stderr)
+        _say(one_line(f"drumtutor: {where}: {exc.strerror or exc}"))
         return 1
     except KeyboardInterrupt:
         return 130
@@ -148,9 +179,8 @@ def main(argv: list[str] | None = None) -> int:
 
         if os.environ.get("DRUMTUTOR_TRACEBACK"):
             raise
-        print(one_line(f"drumtutor: {_subject(args)}unexpected error (a bug: please report it"
-                       f" with DRUMTUTOR_TRACEBACK=1): {type(exc).__name__}: {exc}"),
-              file=sys.stderr)
+        _say(one_line(f"drumtutor: {_subject(args)}unexpected error (a bug: please report it"
+                      f" with DRUMTUTOR_TRACEBACK=1): {type(exc).__name__}: {exc}"))
         return 1
 
 

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from drumtutor.core.base import paths
+from drumtutor.core.base.terminal_text import shown
 
 
 def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
@@ -80,7 +81,8 @@ def run_app(path: str | None, graphics: str | None, drummer: str | None = None,
     finally:
         if transport is not None:
             transport.close()
-    return 0
+    # The app's own code: 128 + the signal after SIGHUP / SIGTERM (tui/recovery.py).
+    return app.return_code or 0
 
 
 def ask_outside(exc, ask=input, say=print) -> bool:
@@ -176,13 +178,14 @@ def ask_for_kit(song_path: Path, missing, ask=input, say=print):
 def _print_text(kit, song, warnings) -> int:
     from drumtutor.core.song.textview import block_grid_lines, kit_tree_lines
 
+    # Titles, names and file names are the files' data: shown escaped, never obeyed.
     for w in warnings:
-        print(f"warning: {w}", file=sys.stderr)
-    print("\n".join(kit_tree_lines(kit)))
+        print(shown(f"warning: {w}"), file=sys.stderr)
+    print(shown("\n".join(kit_tree_lines(kit)), keep="\n"))
     print()
-    print(f"song: {song.title} — {song.meter}, {song.tempo:g} BPM, {len(song.blocks)} blocks"
-          f"{song.block_changes_text()}")
+    print(shown(f"song: {song.title} — {song.meter}, {song.tempo:g} BPM, "
+                f"{len(song.blocks)} blocks{song.block_changes_text()}"))
     for i in range(len(song.blocks)):
         print()
-        print("\n".join(block_grid_lines(kit, song, i)))
+        print(shown("\n".join(block_grid_lines(kit, song, i)), keep="\n"))
     return 0

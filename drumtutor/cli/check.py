@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from drumtutor.core.base.errors import DrumtutorError
 
@@ -13,11 +14,28 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def describe(path: str) -> tuple[str, list[DrumtutorError]]:
-    """A one-line summary of a valid file and its warnings; raises on problems."""
+# A gzipped humanoid, which the VRML reader reads as it reads .wrz; any other compressed
+# file is no kit or song (they are plain TOML) and is said so, not read as TOML.
+GZIPPED_HUMANOID = ".wrl.gz"
+COMPRESSED = (".gz", ".bz2", ".xz", ".zst", ".lz", ".lzma", ".z", ".zip", ".7z", ".tgz")
+
+
+def kind_of(path: str) -> str:
     from drumtutor.core.edit.loading import file_kind
 
-    kind = file_kind(path)
+    name = path.lower()
+    if name.endswith(GZIPPED_HUMANOID):
+        return "humanoid"
+    if name.endswith(COMPRESSED):
+        raise DrumtutorError(f"a compressed file ({Path(name).suffix}): kits and songs are "
+                             "plain TOML and humanoids .wrl, .wrz or .wrl.gz; decompress it "
+                             "first", path)
+    return file_kind(path)
+
+
+def describe(path: str) -> tuple[str, list[DrumtutorError]]:
+    """A one-line summary of a valid file and its warnings; raises on problems."""
+    kind = kind_of(path)
     if kind == "humanoid":
         from drumtutor.core.hanim.check import check as check_wrl
 

@@ -419,11 +419,14 @@ def _save_source(kit: Kit, src_dir: Path | None, sound: str, path: Path,
     if src_dir is None:
         return None
     try:
-        return confine.sound_file(Path(src_dir), sound)
+        found = confine.sound_file(Path(src_dir), sound)
     except confine.Outside as exc:
         if sound in kit.accepted_outside and exc.path is not None and _readable_file(exc.path):
             return exc.path
         raise SaveError(f"not saved: {exc.message}", str(path), where) from None
+    # A link inside the sounds folder (confined above) is copied as the file it names:
+    # copies never follow links (copy_file), so the copy is made from the file itself.
+    return Path(os.path.realpath(found)) if found is not None else None
 
 
 def _switch_in_sounds(copies: dict[str, Path], dest_dir: Path, kit_path: Path) -> None:
