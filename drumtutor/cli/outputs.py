@@ -1,4 +1,4 @@
-"""The ``-o`` file of every writing command and the one rule they share (issue 25):
+"""The ``-o`` file of every writing command and the one rule they share, so no writer leaks or clobbers a file:
 
 * an existing output is replaced only with ``--force``;
 * a device, FIFO, socket, symbolic link or folder is never replaced, nor a read-only file
