@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         view.release()
     # Encoded in memory, then written atomically: a kill leaves the old PNG or the new one,
-    # never a part of one, and never writes through a link (issue 25).
+    # never a part of one, and never writes through a link (no file leaked).
     png = io.BytesIO()
     Image.fromarray(frame).save(png, format="PNG")
     try:
