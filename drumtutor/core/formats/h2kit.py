@@ -74,7 +74,7 @@ def installed_kits() -> dict[str, Path]:
 def kit_xml(p: Path) -> Path | None:
     """The drumkit.xml of ``p`` when ``p`` is a Hydrogen kit: a folder holding a regular
     ``drumkit.xml``, or that file itself. Any other file is not a kit, whatever it holds:
-    taking a named file's folder as the kit's let a song make ``~`` a kit (issue 25)."""
+    taking a named file's folder as the kit's let a song make ``~`` a kit."""
     xml = p if p.name == "drumkit.xml" else p / "drumkit.xml"
     try:
         if xml.is_file():
