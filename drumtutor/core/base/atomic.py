@@ -12,7 +12,7 @@ A target without its owner's write bit is read-only: it is not replaced unless t
 says the user agreed (``replace_readonly``); the app asks, the command line refuses. A
 target that is not a regular file (a device such as /dev/null, a FIFO, a socket, a
 symbolic link, a folder) is never replaced by any writer here: a rename would swap the
-device node or the link for a plain file (issue 25).
+device node or the link for a plain file.
 
 The command line's one rule for its ``-o`` files (``check_output``): an existing output is
 replaced only with ``--force``; devices, FIFOs, sockets, links and read-only files never.
