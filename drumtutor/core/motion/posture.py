@@ -1,5 +1,5 @@
 """Posture and between-frames rules: how a drum teacher looks at the arms, as numbers
-(issue 20, item 2 and 3). Pure numpy over sampled frames: world joint centres ``pos``
+(so every kit and groove is held to them). Pure numpy over sampled frames: world joint centres ``pos``
 (F, J, 3), world joint rotations ``rot`` (F, J, 3, 3) and the stick tips (F, 3) per hand,
 at ``POSTURE_FPS`` -- four times check-motion's 60 fps, the rate ``export-motion --fps
 240`` shows snaps at -- so a 12 ms drop spans three samples instead of hiding between two.
