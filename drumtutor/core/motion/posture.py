@@ -36,7 +36,7 @@ wrist_speed            <= 2500 deg/s relative to the forearm: a stroke is driven
                                      capture of drummers, Dahl); the bounds are several times
                                      what taps at the fastest drummer's rates need and well
                                      below throwing (decision 0015).
-tip_speed              <= 15 m/s     Stick tip in the air (issue 9, check-motion's threshold),
+tip_speed              <= 15 m/s     Stick tip in the air (check-motion's threshold),
                                      now at POSTURE_FPS; the intervals that hold an impact are
                                      the bounce, not flight.
 snap                   <= 6 m/s      The wrist or elbow as a point: a hand does not jump; at
