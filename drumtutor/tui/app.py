@@ -16,6 +16,7 @@ from typing import ClassVar
 
 from rich.style import Style
 from rich.text import Text
+from textual import events
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
@@ -29,22 +30,18 @@ from drumtutor.core.kit.model import ROOT_ID
 from drumtutor.core.motion.pose import ScenePose
 from drumtutor.core.song.model import TICKS_PER_STEP
 from drumtutor.core.timeline.tempomap import TempoMap
-from drumtutor.tui import quiet_gc
+from drumtutor.tui import quiet_gc, textual_hooks
 from drumtutor.tui.derive import Deriver, Job
 from drumtutor.tui.files import Files, QuitScreen, is_template
-from drumtutor.tui.keys import SONG_KEYS
+from drumtutor.tui.keys import SONG_KEYS, KeysInOrder
 from drumtutor.tui.kit_editor import KitEditor, KitTree
-from drumtutor.tui.partial_update import install as _install_partial_update
 from drumtutor.tui.practice import Practice
 from drumtutor.tui.song_grid import SongGrid
-from drumtutor.tui.update_pacing import install as _install_update_pacing
 from drumtutor.tui.view_pane import ViewPane
 
 PLAY_FPS = 24
 NARROW_BELOW = 100  # columns: below this the view is toggled in, not beside the editor
 SHORT_BELOW = 36  # rows: below this the key list lives only in the ? screen
-_install_partial_update()  # partial screen updates cropped to what changed
-_install_update_pacing()  # a screen paints as soon as it changed (at most MAX_FPS a second)
 CAMERAS = ("front", "drummer", "left", "right", "top")
 # The view that shows both hands and the kit best (the README's picture).
 DEFAULT_ORBIT = (math.radians(-35.0), math.radians(20.0))
@@ -132,6 +129,12 @@ class DrumtutorApp(App):
         self.performance = None
         self.performance_revision = -1
         self._notices = list(notices or [])
+        # Textual's private hooks (drumtutor/tui/textual_hooks.py): keys in order, paced
+        # and cropped screen updates; a Textual outside the tested range is used as it is.
+        outside = textual_hooks.install()
+        if outside:
+            self._notices.append(outside)
+        self.key_order = KeysInOrder(self)
         self._kit_key = kit_to_toml(doc.kit)
 
         self._selected_part = ROOT_ID
@@ -288,6 +291,16 @@ class DrumtutorApp(App):
             self.view.stop()
         if self.transport is not None:
             self.transport.stop()
+
+    # ---- keys --------------------------------------------------------------------------
+    async def on_event(self, event: events.Event) -> None:
+        """Keys and pastes from the terminal are handled one at a time, in the order they
+        were typed (drumtutor/tui/keys.py); everything else as Textual does."""
+        if (textual_hooks.installed.keys_in_order and not event.is_forwarded
+                and isinstance(event, (events.Key, events.Paste))):
+            await self.key_order.arrived(event)
+            return
+        await super().on_event(event)
 
     # ---- messages and status ------------------------------------------------------------
     def status(self, message: str, error: bool = False) -> None:

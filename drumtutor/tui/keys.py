@@ -1,7 +1,95 @@
-"""Every key of the app, in one place: the ``?`` screen shows these tables, docs/keys.md
-has the same tables (a test compares them), and the short lists under each editor come
-from here too. The bindings themselves live on the widgets."""
+"""Every key of the app, in one place: the order keys are handled in (``KeysInOrder``),
+and the tables: the ``?`` screen shows them, docs/keys.md has the same tables (a test
+compares them), and the short lists under each editor come from here too. The bindings
+themselves live on the widgets."""
 from __future__ import annotations
+
+from collections import deque
+
+from textual import events
+from textual.app import App
+from textual.screen import Screen
+
+from drumtutor.tui import textual_hooks
+
+
+class KeysInOrder:
+    """The keys (and pastes) read from the terminal, each handled to its end before the
+    next, in the order they were typed, however many came in one read.
+
+    A key runs at once when none is waiting (no extra latency for a key typed alone).
+    The next one waits its turn through the app's queue, behind what the key set going
+    there (a focus moved to another widget, a prompt's answer); after a key that opened
+    a screen (a prompt, a question) it waits until that screen is mounted and has given
+    a widget the focus, which Textual does through the app's queue too: the characters
+    typed behind ``t`` go into the tempo prompt that ``t`` opened, not to the grid.
+    """
+
+    SETTLE_REFRESHES = 3  # a mounted screen that focuses nothing gets the keys after these
+
+    def __init__(self, app: App) -> None:
+        self.app = app
+        self.pending: deque[events.Key | events.Paste] = deque()
+        self._scheduled = False
+        self._settling: Screen | None = None  # the screen the next key waits for
+        self._given_up: Screen | None = None  # mounted, focusing nothing: keys go on
+        self._refreshes = 0
+        self._armed = False
+
+    async def arrived(self, event: events.Key | events.Paste) -> None:
+        self.pending.append(event)
+        if len(self.pending) == 1 and not self._scheduled:
+            await self._run_next()
+
+    def _schedule(self) -> None:
+        if not self._scheduled:
+            self._scheduled = True
+            self.app.call_later(self._run_next)
+
+    async def _run_next(self) -> None:
+        self._scheduled = False
+        if not self.pending or not self.app.is_running or not self.app.screen_stack:
+            return
+        if not self._settled():
+            return  # _focus_changed or _after_refresh runs it when the screen is ready
+        event = self.pending.popleft()
+        await textual_hooks.dispatch_key(self.app, event)
+        if self.pending:
+            self._schedule()
+
+    def _settled(self) -> bool:
+        screen = self.app.screen
+        if screen is self._given_up or (screen.is_mounted and (
+                screen.focused is not None or not screen.focus_chain)):
+            self._settling = None
+            return True
+        if self._settling is not screen:
+            self._settling, self._refreshes = screen, 0
+            self.app.watch(screen, "focused", self._focus_changed, init=False)
+        if not self._armed:
+            self._armed = True
+            self.app.call_after_refresh(self._after_refresh)
+        return False
+
+    def _focus_changed(self) -> None:
+        if self._settling is not None and self.pending:
+            self._schedule()
+
+    def _after_refresh(self) -> None:
+        self._armed = False
+        screen = self._settling
+        if screen is None:
+            return
+        if screen.is_mounted:
+            self._refreshes += 1
+            if self._refreshes >= self.SETTLE_REFRESHES:
+                # Mounted, and nothing took the focus: Textual gives such a screen the
+                # keys itself; so do the next runs.
+                self._given_up, self._settling = screen, None
+        if self._settling is None:
+            self._schedule()
+        else:
+            self._settled()
 
 EVERYWHERE = [
     ("?", "every key (this screen; Escape closes it)"),

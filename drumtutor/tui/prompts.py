@@ -3,6 +3,10 @@ one line (a value, a path, a title), or answer a yes/no question.
 
 A typed line that is wrong keeps the prompt open with the text as typed and says what is
 wrong under it (Escape cancels); an empty Enter says so instead of closing silently.
+
+Enter answers a prompt within the key itself (``PromptInput``, ``ChoiceList``): Textual's
+Input and OptionList post a message that the screen would see later, after keys typed
+behind Enter (a save, say) had already run.
 """
 from __future__ import annotations
 
@@ -17,6 +21,25 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
+
+
+class ChoiceList(OptionList):
+    """An OptionList whose Enter (or click) chooses at once."""
+
+    def action_select(self) -> None:
+        option = self.highlighted_option
+        screen = self.screen
+        if option is not None and not option.disabled and isinstance(screen, ChoiceScreen):
+            screen.dismiss(option.id)
+
+
+class PromptInput(Input):
+    """An Input whose Enter answers its prompt at once."""
+
+    async def action_submit(self) -> None:
+        screen = self.screen
+        if isinstance(screen, TextScreen):
+            screen.submit(self.value)
 
 
 class ChoiceScreen(ModalScreen[str | None]):
@@ -38,13 +61,10 @@ class ChoiceScreen(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Label(self.title_text)
-            yield OptionList(*[Option(label, id=oid) for oid, label in self.options])
+            yield ChoiceList(*[Option(label, id=oid) for oid, label in self.options])
 
     def on_mount(self) -> None:
         self.query_one(OptionList).focus()
-
-    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
-        self.dismiss(event.option.id)
 
     def action_cancel(self) -> None:
         self.dismiss(None)
@@ -98,7 +118,7 @@ class TextScreen(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Label(self.title_text)
-            yield Input(self.initial, placeholder=self.placeholder)
+            yield PromptInput(self.initial, placeholder=self.placeholder)
             yield Static("", id="problem")
             yield Static("", id="hint")
 
@@ -118,9 +138,8 @@ class TextScreen(ModalScreen[str | None]):
         self.query_one("#problem", Static).update(problem)
         self.app.bell()
 
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        event.stop()
-        text = event.value
+    def submit(self, text: str) -> None:
+        """Enter: the text is checked; accepted, the prompt closes with it."""
         problem = self.check(text) if self.check is not None else None
         if problem is None and not text.strip() and not self.allow_empty:
             problem = "type a value, or Escape to cancel"

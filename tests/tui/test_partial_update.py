@@ -10,7 +10,7 @@ from rich.style import Style
 from textual._compositor import ChopsUpdate
 from textual.strip import Strip
 
-from drumtutor.tui.partial_update import install
+from drumtutor.tui.textual_hooks import install
 
 GREY = Style(color="#808080", bgcolor="#000000")
 RED = Style(color="#ff0000", bgcolor="#000000")

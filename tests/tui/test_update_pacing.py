@@ -1,4 +1,4 @@
-"""The paced screen-update timer (drumtutor/tui/update_pacing.py): a tick as soon as the screen is
+"""The paced screen-update timer (drumtutor/tui/textual_hooks.py): a tick as soon as the screen is
 resumed once a period has passed since the last tick began, else at the end of that
 period; never two ticks within a period; none while paused. Driven by a fake clock, so
 no assertion here depends on how fast this machine is."""
@@ -11,8 +11,8 @@ from textual.app import App
 from textual.screen import Screen
 from textual.widgets import Static
 
-from drumtutor.tui import update_pacing
-from drumtutor.tui.update_pacing import PacedTimer, delay_before_tick
+from drumtutor.tui import textual_hooks
+from drumtutor.tui.textual_hooks import PacedTimer, delay_before_tick
 
 PERIOD = 1 / 60
 
@@ -48,8 +48,8 @@ def test_ticks_at_once_or_a_period_after_the_last(monkeypatch):
         clock[0] += seconds
         await asyncio.sleep(0)
 
-    monkeypatch.setattr(update_pacing, "_clock", lambda: clock[0])
-    monkeypatch.setattr(update_pacing, "_sleep", fake_sleep)
+    monkeypatch.setattr(textual_hooks, "clock", lambda: clock[0])
+    monkeypatch.setattr(textual_hooks, "sleep", fake_sleep)
 
     async def settle() -> None:
         for _ in range(20):
@@ -109,7 +109,8 @@ class _Counter(App):
 
 
 def test_installed_screens_paint_through_the_paced_timer():
-    assert update_pacing.install()  # the Textual installed here has what it replaces
+    assert textual_hooks.install() is None  # the Textual here is in the range
+    assert textual_hooks.installed.paced_updates  # and has what the timer replaces
 
     async def go():
         app = _Counter()
