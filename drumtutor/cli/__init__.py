@@ -94,7 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
         "kit and a demo song); a SONG.toml that does not exist yet starts a new song there.",
     )
     _app_arguments(parser)
-    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", prog="drumtutor")
     for name in COMMANDS:
         importlib.import_module(f"drumtutor.cli.{name}").register(sub)
     return parser
