@@ -12,11 +12,14 @@ run: setup
 
 # The suite runs on every core (at most 4): a 2-core machine takes ~7 min instead of ~12.
 TEST_JOBS ?= auto
+# `test` runs every test not marked slow (pyproject's addopts), `slow-test` exactly those
+# marked slow (addopts replaced, so its -m is the only one): .ci/run runs both, so every
+# test runs once in CI. -rs lists each skip with its reason.
 test: setup
-	$(PY) -m pytest -q -n $(TEST_JOBS) --maxprocesses 4 --durations=25
+	$(PY) -m pytest -q -rs -n $(TEST_JOBS) --maxprocesses 4 --durations=25
 
 slow-test: setup
-	$(PY) -m pytest -q -n $(TEST_JOBS) --maxprocesses 4 -m slow -o addopts="-p no:cacheprovider"
+	$(PY) -m pytest -q -rs -n $(TEST_JOBS) --maxprocesses 4 --durations=10 -m slow -o addopts="-p no:cacheprovider"
 
 bench: setup
 	@$(PY) -c "import ikpy" 2>/dev/null || $(PY) -m pip install -q -e '.[bench]'

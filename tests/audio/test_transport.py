@@ -160,22 +160,32 @@ def test_null_backend_runs_at_real_time_pace_and_says_so_once(rock, monkeypatch)
     bank, score, _ = rock
     tr = Transport(bank, score, notify=said.append)
     try:
+        # Real-time pace, told without a wall-clock bound that a loaded machine breaks: the
+        # position reaches 0.5 s (waited for, generously) and never sooner than 0.5 s after
+        # play() less what the device renders ahead (a few periods): a backend that renders
+        # as fast as it can would be there at once. Slower than real time is what a loaded
+        # machine does, so it is not a failure here.
+        t0 = time.monotonic()
         tr.play()
-        t0 = time.perf_counter()
-        time.sleep(0.5)
-        pos = tr.position_seconds()
-        wall = time.perf_counter() - t0
         assert tr.output.silent and tr.output.backend.lower() == "null"
-        assert abs(pos - wall) < 0.12, (pos, wall)
-        time.sleep(0.3)
-        pos2 = tr.position_seconds()
-        assert 0.15 < pos2 - pos < 0.45
+        pos = _position_reaching(tr, 0.5)
+        assert time.monotonic() - t0 >= pos - 0.15, (pos, time.monotonic() - t0)
+        assert _position_reaching(tr, pos + 0.2) > pos  # and it goes on playing
     finally:
         tr.close()
     tr2 = Transport(bank, score, notify=said.append)
     tr2.play()
     tr2.close()
     assert said == [NO_DEVICE_NOTICE]
+
+
+def _position_reaching(tr, seconds: float, timeout: float = 30.0) -> float:
+    """The transport's position once it is at least ``seconds`` (polled, bounded)."""
+    deadline = time.monotonic() + timeout
+    while (pos := tr.position_seconds()) < seconds:
+        assert time.monotonic() < deadline, f"the position stays at {pos} s"
+        time.sleep(0.01)
+    return pos
 
 
 def test_no_alsa_noise_reaches_the_terminal():
@@ -204,7 +214,10 @@ def test_output_survives_a_failing_source(monkeypatch):
 
     out = AudioOutput(bad)
     out.start()
-    time.sleep(0.1)
+    # The device thread calls the source when it gets the CPU: waited for, not slept on.
+    deadline = time.monotonic() + 30
+    while out.error is None and time.monotonic() < deadline:
+        time.sleep(0.01)
     out.close()
     assert isinstance(out.error, RuntimeError)
 

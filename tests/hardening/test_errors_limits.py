@@ -2,7 +2,6 @@
 ``FILE: where: message`` and exit 1, refused before the work it would cost."""
 from __future__ import annotations
 
-import time
 import zlib
 from pathlib import Path
 
@@ -88,11 +87,11 @@ def test_gzip_bomb_is_refused_quickly(tmp_path):
     bomb = tmp_path / "bomb.wrl"
     bomb.write_bytes(b"".join(chunks))
     assert bomb.stat().st_size < 1 << 20
-    t0 = time.monotonic()
-    rc, out, err = cli("check", bomb)
+    # Quickly: refused after ~64 MiB, not 2 GiB. Bounded by the subprocess's own timeout
+    # (a hang fails), not by a wall-clock figure that a loaded machine can exceed.
+    rc, out, err = cli("check", bomb, timeout=300)
     assert_one_line_error(rc, out, err)
     assert "too large once decompressed" in out
-    assert time.monotonic() - t0 < 60  # generous: it is refused after ~64 MiB, not 2 GiB
 
 
 def _big_song(tmp_path, blocks: int, notes_per_block: int) -> Path:

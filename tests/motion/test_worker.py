@@ -6,6 +6,7 @@ import os
 import signal
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -50,6 +51,15 @@ def _alive_or_zombie(pid: int) -> bool:
     return os.path.exists(f"/proc/{pid}")
 
 
+def _dead(pid: int) -> bool:
+    """Gone from the process table, or a zombie (state Z in /proc/PID/stat)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return True
+    return stat.rsplit(")", 1)[1].split()[0] in ("Z", "X")
+
+
 def test_an_idle_child_exits_and_the_next_request_starts_another(default_kit, song):
     w = MotionWorker(idle_s=0.5)
     try:
@@ -71,8 +81,13 @@ def test_an_idle_child_exits_and_the_next_request_starts_another(default_kit, so
 
 def test_a_child_killed_between_requests_is_replaced(worker, default_kit, song):
     first = worker.sticking(default_kit, song)
-    os.kill(worker.pid, signal.SIGKILL)
-    time.sleep(0.2)
+    pid = worker.pid
+    os.kill(pid, signal.SIGKILL)
+    # Dead (a zombie until the worker reaps it) before the next request: waited for.
+    deadline = time.monotonic() + 30
+    while not _dead(pid):
+        assert time.monotonic() < deadline, "SIGKILL did not end the child"
+        time.sleep(0.01)
     assert worker.sticking(default_kit, song) == first
     assert worker.started == 2
 

@@ -7,6 +7,7 @@ import os
 import socket
 import stat
 import threading
+import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -99,6 +100,13 @@ def test_viewer_receives_frames_at_its_size_with_its_camera(tmp_path):
         server.close()
 
 
+def _wait_for(cond, what: str, timeout: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not cond():
+        assert time.monotonic() < deadline, what
+        threading.Event().wait(0.01)
+
+
 def test_the_app_survives_a_viewer_that_dies_or_never_reads(tmp_path):
     workers = []
     server = _server(tmp_path, workers)
@@ -109,8 +117,7 @@ def test_the_app_survives_a_viewer_that_dies_or_never_reads(tmp_path):
         stuck = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)  # never reads
         stuck.connect(str(server.path))
         send_message(stuck, b'{"size": [1280, 720]}')
-        while len([w for w in workers]) < 2:
-            threading.Event().wait(0.01)
+        _wait_for(lambda: len(workers) >= 2, "the server never took both viewers")
         dead.close()
         done = threading.Event()
 
@@ -123,8 +130,9 @@ def test_the_app_survives_a_viewer_that_dies_or_never_reads(tmp_path):
         assert done.wait(30), "the app waited on a viewer"
         stuck_viewer = next(v for v in server.viewers if v.size == (1280, 720))
         assert stuck_viewer.dropped > 0  # frames dropped, not queued
-        threading.Event().wait(0.2)
-        assert all(v.size != (32, 18) for v in server.viewers)  # the dead one is gone
+        # the dead one is gone (once the server has noticed: waited for, not slept on)
+        _wait_for(lambda: all(v.size != (32, 18) for v in server.viewers),
+                  "the dead viewer is still served")
         stuck.close()
     finally:
         server.close()

@@ -9,12 +9,16 @@ from drumtutor.core.render.worker import RenderWorker
 
 def test_renders_latest_request_and_drops_others():
     started = threading.Event()
+    requested = threading.Event()
     rendered: list[float] = []
 
     def make():
         def render(t: float):
             started.set()
-            time.sleep(0.05)        # a slow frame: requests pile up meanwhile
+            # A slow frame: the first lasts until the requests below are all in (an event,
+            # not a sleep, so a loaded machine cannot let a request through meanwhile).
+            if t == 0.0:
+                assert requested.wait(30)
             rendered.append(t)
             return f"frame@{t}"
         return render
@@ -22,10 +26,11 @@ def test_renders_latest_request_and_drops_others():
     w = RenderWorker(make).start()
     try:
         w.request(0.0)
-        started.wait(2.0)
+        assert started.wait(30)
         for k in range(1, 20):       # twenty requests while the first frame renders
             w.request(k / 10)
-        t, frame = w.wait_for(1.9, timeout=3.0)
+        requested.set()
+        t, frame = w.wait_for(1.9, timeout=30.0)
         assert t == 1.9 and frame == "frame@1.9"
         assert rendered[-1] == 1.9 and len(rendered) <= 3
         assert w.stats.dropped >= 17

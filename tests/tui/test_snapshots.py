@@ -25,8 +25,11 @@ def _app(song="rock-beat.toml"):
 async def _settled(pilot) -> None:
     """The sticking derived (no stale rows), then a quiet moment."""
     app = pilot.app
-    deadline = time.monotonic() + 30
-    while app.sticking_revision != app.doc.revision and time.monotonic() < deadline:
+    # Bounded generously and failing by name: on a loaded machine the derive can take long,
+    # and a picture taken before it would differ from the reference for the wrong reason.
+    deadline = time.monotonic() + 120
+    while app.sticking_revision != app.doc.revision:
+        assert time.monotonic() < deadline, "the sticking was never derived"
         await pilot.pause()
         await asyncio.sleep(0.05)
     app.status("? lists every key")

@@ -27,15 +27,23 @@ async def _frames(pilot, view, n: int) -> None:
 
 
 async def _settled(pilot, view) -> None:
-    """Until no frame has come for a while (the app asks for none while idle)."""
+    """Until the render worker has finished or dropped every frame asked of it, and then
+    no frame has come for a while (the app asks for none while idle). The worker's count
+    is what tells a quiet moment from a frame still rendering on a loaded machine."""
     import asyncio
 
-    while True:
+    def worker_idle() -> bool:
+        s = view.worker.stats
+        return s.rendered + s.dropped >= s.requested
+
+    for _ in range(100):
+        await wait_until(pilot, worker_idle, timeout=60.0)
         n = view.frames
         await asyncio.sleep(0.4)
         await pilot.pause()
-        if view.frames == n:
+        if view.frames == n and worker_idle():
             return
+    raise AssertionError("the view never stops rendering")
 
 
 async def test_kitty_frames_replace_each_other_and_are_deleted(rock):
