@@ -3,7 +3,8 @@
 **Matching.** Hits and notes are matched per hitpoint (after ``translate``: a take on
 another kit is matched by role, see ``padmap.translation``), one to one, in time order
 (two hits never cross over two notes), within ``window`` seconds. Among all such matchings
-the one with the **most** matched notes wins, and among those the smallest total |error|:
+the one with the most matched main notes wins, then the most matched grace notes (a
+flam's grace never takes the hit its main note needs), then the smallest total |error|:
 found exactly by dynamic programming, not by each hit taking its nearest note (a late hit
 would steal the next note's, and both notes would score badly). The problem splits where
 notes and hits are more than a window apart; a run with no such gap that would need more
@@ -181,7 +182,8 @@ def score(strokes: Sequence[Stroke], hits: Iterable[Hit], window: float = DEFAUL
         hj = sorted(by_key_hits.get(key, []), key=lambda j: hits[j].time)
         e = np.array([strokes[i].time for i in ni], dtype=np.float64)
         h = np.array([hits[j].time for j in hj], dtype=np.float64)
-        for a, b in _match_sorted(e, h, window, remarks):
+        grace = np.array([strokes[i].grace > 0 for i in ni], dtype=bool)
+        for a, b in _match_sorted(e, h, window, remarks, grace):
             match[ni[a]] = hj[b]
     graded = [Graded(s, hits[match[i]] if i in match else None) for i, s in enumerate(strokes)]
     used = set(match.values())
@@ -189,14 +191,18 @@ def score(strokes: Sequence[Stroke], hits: Iterable[Hit], window: float = DEFAUL
     return Result(graded, extra, window, remarks)
 
 
-def _match_sorted(e: np.ndarray, h: np.ndarray, window: float,
-                  remarks: list[str]) -> list[tuple[int, int]]:
+def _match_sorted(e: np.ndarray, h: np.ndarray, window: float, remarks: list[str],
+                  grace: np.ndarray | None = None) -> list[tuple[int, int]]:
     """Pairs (note index, hit index) of the best one-to-one, order-keeping matching of the
-    sorted times ``e`` and ``h`` within ``window``."""
+    sorted times ``e`` and ``h`` within ``window`` (``grace``: which notes are grace notes,
+    matched only where no main note is left without a hit for it)."""
+    if grace is None:
+        grace = np.zeros(len(e), dtype=bool)
     out: list[tuple[int, int]] = []
     for (n0, n1), (h0, h1) in _runs(e, h, window):
         for (a0, a1), (b0, b1) in _split(e, h, n0, n1, h0, h1, remarks):
-            out.extend((a0 + a, b0 + b) for a, b in _dp(e[a0:a1], h[b0:b1], window))
+            out.extend((a0 + a, b0 + b)
+                       for a, b in _dp(e[a0:a1], h[b0:b1], window, grace[a0:a1]))
     return out
 
 
@@ -236,17 +242,21 @@ def _split(e, h, n0, n1, h0, h1, remarks):
     return (_split(e, h, n0, k, h0, hk, remarks) + _split(e, h, k, n1, hk, h1, remarks))
 
 
-def _dp(e: np.ndarray, h: np.ndarray, window: float) -> list[tuple[int, int]]:
+def _dp(e: np.ndarray, h: np.ndarray, window: float, grace: np.ndarray
+        ) -> list[tuple[int, int]]:
     n, m = len(e), len(h)
     if n == 0 or m == 0:
         return []
     # One more match must outweigh any saving in total error: each match is worth BIG
-    # less its |error|, and BIG exceeds the largest possible sum of errors.
+    # less its |error|, and BIG exceeds the largest possible sum of errors. A main note's
+    # match is worth more than all grace notes' together: a flam's grace never takes the
+    # hit its main note needs (a drummer's flam played as one stroke is a missed grace).
     big = (min(n, m) + 1) * window * 2 + 1.0
+    main = big * (n + 1)
     v = np.zeros((n + 1, m + 1), dtype=np.float64)
     for i in range(n):
         err = np.abs(h - e[i])
-        w = np.where(err <= window + 1e-12, big - err, -np.inf)
+        w = np.where(err <= window + 1e-12, (big if grace[i] else main) - err, -np.inf)
         cand = np.empty(m + 1)
         cand[0] = v[i, 0]
         cand[1:] = np.maximum(v[i, 1:], v[i, :-1] + w)
