@@ -292,3 +292,37 @@ def test_sequencer_virtual_port_records(default_kit):
     finally:
         inp.close()
         out.close()
+
+
+def _hostile_writer(dev: Path, burst: bytes):
+    fd = os.open(dev, os.O_WRONLY)
+    try:
+        os.write(fd, burst)
+    except BrokenPipeError:  # the recorder stopped reading: fine, that is the point
+        pass
+    finally:
+        os.close(fd)
+
+
+def test_record_survives_a_hostile_stream(tmp_path):
+    dev = tmp_path / "midiC9D0"
+    os.mkfifo(dev)
+    from drumtutor.core.listen.rawmidi import MAX_SYSEX
+
+    burst = (bytes([0xF0]) + b"\x11" * (2 * MAX_SYSEX) + b"\xf7"  # a SysEx flood
+             + bytes([0x99, 38]) + bytes([0x99, 38, 100])  # a message cut short
+             + bytes([0x99]) + bytes([38, 90, 0xF8]) * 100_000  # 10^5 notes at once
+             + bytes([0x99, 42]))  # and the stream ends mid-message
+    w = threading.Thread(target=_hostile_writer, args=(dev, burst))
+    w.start()
+    # Four loops (6 s of song) leave the recorder far more time than reading 300 KB takes.
+    rc, out, err = cli("record", SONG, "--midi-in", dev, "--tempo", "200", "--block", "1",
+                       "--loops", "4", "--json", timeout=240)
+    w.join(30)
+    assert rc == 0, err
+    assert "Traceback" not in err
+    assert f"1 SysEx message(s) longer than {MAX_SYSEX} bytes skipped" in err
+    assert "2 MIDI message(s) cut short and dropped" in err
+    doc = json.loads(out)
+    assert doc["ended"] == "gone"  # the writer closed its end
+    assert doc["summary"]["extra"] >= 100_000 - doc["summary"]["notes"]
