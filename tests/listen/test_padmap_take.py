@@ -194,3 +194,21 @@ def test_recorder_stops_on_request_and_on_a_flood(default_kit, monkeypatch):
     rec = record(ScriptedInput(flood, Clock()), PadMap(default_kit), 60.0, [], 0.0, 0.1,
                  clock=Clock())
     assert rec.ended == "full" and len(rec.hits) == 50 and "flooding" in rec.events[0]
+
+
+def test_learn_session_asks_each_hitpoint_in_turn(default_kit):
+    from drumtutor.core.listen.padmap import learn_session
+
+    clock = Clock()
+    # the snare answered twice in one read (a retrigger): only the first counts
+    evs = [on(99, 90, 100.5), on(99, 60, 100.5), Note(100.6, 9, 99, 0, False),
+           on(71, 80, 101.0)]
+    asked = []
+    m, skipped = learn_session(ScriptedInput(evs, clock), ["snare/rim", "tom1/head",
+                                                           "ride/bell"],
+                               asked.append, timeout_s=5.0, clock=clock)
+    assert asked == ["snare/rim", "tom1/head", "ride/bell"]
+    assert m == {99: "snare/rim", 71: "tom1/head"} and skipped == ["ride/bell"]
+    with pytest.raises(PadMapError, match="went away during learn mode"):
+        learn_session(ScriptedInput([Gone(100.1, "unplugged")], Clock()), ["snare/rim"],
+                      asked.append, clock=Clock())

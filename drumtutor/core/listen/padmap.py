@@ -5,8 +5,8 @@ and the Roland TD-11 as the Groove MIDI Dataset recorded it), landing on the kit
 same way, so a take played on a module and a file exported from it map alike. Pads the map
 does not know, or that a module sends elsewhere, are taught in learn mode: the student is
 asked for a hitpoint ("hit the snare"), hits the pad, and ``learn`` ties that pad's note to
-it. Learned pads are kept per kit name in the user's config folder (``pads.toml``) and win
-over the map.
+it (``learn_session`` asks for each hitpoint in turn). Learned pads are kept per kit name
+in the user's config folder (``pads.toml``) and win over the map.
 
 ``translation`` maps the hitpoints of a song's kit to those of the kit a take was played
 on, by role (the GM sound each exports as, landed on the other kit by the importer's
@@ -14,7 +14,9 @@ rules): a take on another kit is scored by what was meant, not by the part's id.
 """
 from __future__ import annotations
 
+import time
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
 
 import tomli_w
@@ -25,7 +27,7 @@ from drumtutor.core.base.limits import MAX_TOML_BYTES, read_capped
 from drumtutor.core.base.paths import user_config_dir
 from drumtutor.core.formats.drummap import GM, MAPS, KitMap
 from drumtutor.core.kit.model import Kit
-from drumtutor.core.listen.rawmidi import Note
+from drumtutor.core.listen.rawmidi import Gone, Note
 
 PADS_FILE = "pads.toml"
 MAP_NAMES = tuple(MAPS)  # "gm", "td11"
@@ -74,6 +76,32 @@ def learn(expected_hitpoint: str, event: Note, mapping: dict[int, str] | None = 
     out = dict(mapping or {})
     out[event.pitch] = expected_hitpoint
     return out
+
+
+def learn_session(inp, hitpoints: list[str], ask: Callable[[str], None],
+                  mapping: dict[int, str] | None = None, timeout_s: float = 30.0,
+                  clock=time.monotonic) -> tuple[dict[int, str], list[str]]:
+    """Learn mode: for each hitpoint, ``ask(hitpoint)`` ("hit the snare") and tie the next
+    pad played to it. Returns the mapping and the hitpoints skipped (no pad within
+    ``timeout_s``). A pad's retrigger in the same read is not taken for the next prompt:
+    whatever else came with the answer is dropped. ``inp``: anything with ``poll``."""
+    out = dict(mapping or {})
+    skipped = []
+    for hid in hitpoints:
+        ask(hid)
+        deadline = clock() + timeout_s
+        answer = None
+        while answer is None and clock() < deadline:
+            for ev in inp.poll(0.1):
+                if isinstance(ev, Gone):
+                    raise PadMapError(f"the input went away during learn mode ({ev.reason})")
+                if isinstance(ev, Note) and ev.on and answer is None:
+                    answer = ev
+        if answer is None:
+            skipped.append(hid)
+        else:
+            out = learn(hid, answer, out)
+    return out, skipped
 
 
 def load_learned(kit: Kit, path: Path | None = None) -> tuple[dict[int, str], list[str]]:
