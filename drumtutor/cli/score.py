@@ -1,7 +1,6 @@
 """``drumtutor score SONG TAKE.mid``: grade a recorded take against the song, offline."""
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -26,8 +25,7 @@ def register(sub) -> None:
         "score", help="grade a recorded take (MIDI) against the song",
         description="Match each hit of TAKE.mid to the note it played (same hitpoint, or "
                     "the same role on the take's kit) and report early/late, missed and "
-                    "extra hits, per hand and per hitpoint. " + ALIGNMENT,
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+                    "extra hits, per hand and per hitpoint. " + ALIGNMENT)
     p.add_argument("song", type=Path, metavar="SONG", help="song file (.toml)")
     p.add_argument("take", type=Path, metavar="TAKE.mid", help="the take, a MIDI file")
     add_grading_options(p)
