@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.drumtutor-installed
 
-.PHONY: run test bench slow-test setup system-deps lint clean fuzz
+.PHONY: run test bench slow-test setup system-deps lint clean fuzz motion-gate
 
 run: setup
 	$(VENV)/bin/drumtutor
@@ -53,3 +53,18 @@ FUZZ_SECONDS ?= 3600
 fuzz: setup
 	@$(PY) -c "import atheris" 2>/dev/null || $(PY) -m pip install -q -e '.[fuzz]' || true
 	nice -n 19 $(PY) scripts/fuzz.py --runs $(FUZZ_RUNS) --seconds $(FUZZ_SECONDS)
+
+# The generative motion gate (issue 20; drumtutor/gate/run.py): N seeded (kit, groove) pairs
+# from SEED plus every GMD performance (on the default kit and GATE_GMD_KITS generated kits,
+# trimmed to GATE_GMD_BARS bars), GATE_JOBS processes at low priority; prints the share of
+# clean hand strokes by rule and writes the worst cases to GATE_OUT (default: a temp folder).
+SEED          ?= 1
+N             ?= 500
+GATE_JOBS     ?= 2
+GATE_GMD_KITS ?= 3
+GATE_GMD_BARS ?= 4
+GATE_OUT      ?=
+motion-gate: setup
+	nice -n 10 $(PY) -m drumtutor.gate --seed $(SEED) --n $(N) --jobs $(GATE_JOBS) --gmd \
+		--gmd-kits $(GATE_GMD_KITS) --gmd-bars $(GATE_GMD_BARS) $(if $(GATE_OUT),--out $(GATE_OUT)) \
+		$(if $(GATE_JSON),--json $(GATE_JSON))
