@@ -152,7 +152,8 @@ def test_per_hand_and_hitpoint_and_consistency(take):
 
 def test_a_dense_run_cut_in_pieces_still_matches_everything(take, monkeypatch):
     base = take[1][0]
-    ns = [replace(base, time=i * 0.05, hitpoint="hihat/bow") for i in range(200)]
+    # evenly spaced: every gap is the widest, yet the cuts stay shallow (no deep recursion)
+    ns = [replace(base, time=i * 0.0625, hitpoint="hihat/bow") for i in range(3000)]
     hits = [Hit(n.time + 0.012, n.hitpoint, 80) for n in ns]
     monkeypatch.setattr(score_mod, "MAX_CELLS", 500)
     r = score(ns, hits)

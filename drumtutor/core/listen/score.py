@@ -232,9 +232,12 @@ def _split(e, h, n0, n1, h0, h1, remarks):
     """The run, cut at its widest gaps until each piece's table fits ``MAX_CELLS``."""
     if (n1 - n0 + 1) * (h1 - h0 + 1) <= MAX_CELLS or n1 - n0 < 2 or h1 - h0 < 2:
         return [((n0, n1), (h0, h1))]
-    # the widest gap between consecutive notes, away from the ends
+    # the widest gap between consecutive notes in the middle half of the run: each piece
+    # keeps at least a quarter, so the cuts nest only log(n) deep
     gaps = np.diff(e[n0:n1])
-    k = n0 + 1 + int(np.argmax(gaps))
+    lo = len(gaps) // 4
+    hi = max(lo + 1, (3 * len(gaps) + 3) // 4)
+    k = n0 + 1 + lo + int(np.argmax(gaps[lo:hi]))
     cut = (e[k - 1] + e[k]) / 2
     hk = h0 + int(np.searchsorted(h[h0:h1], cut))
     if not remarks or not remarks[-1].startswith("a dense run"):
