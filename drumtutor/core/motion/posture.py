@@ -103,8 +103,11 @@ def relative_angular_speed(rot_child: np.ndarray, rot_parent: np.ndarray,
     between the samples; a lower bound otherwise)."""
     local = np.einsum("fji,fjk->fik", rot_parent, rot_child)  # parent^T @ child
     d = np.einsum("fji,fjk->fik", local[:-1], local[1:])
-    cos = np.clip((np.trace(d, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-    return np.degrees(np.arccos(cos)) / np.diff(times)
+    # atan2 of the rotation's sine and cosine: exact near zero, where arccos is not
+    cos = (np.trace(d, axis1=1, axis2=2) - 1.0) / 2.0
+    sin = 0.5 * np.linalg.norm(np.stack([d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0],
+                                         d[:, 1, 0] - d[:, 0, 1]], axis=1), axis=1)
+    return np.degrees(np.arctan2(sin, cos)) / np.diff(times)
 
 
 def point_speed(p: np.ndarray, times: np.ndarray) -> np.ndarray:
