@@ -31,10 +31,6 @@ def register(sub) -> None:
     p.add_argument("--map", choices=("gm", "td11"), default="gm",
                    help="the kit's pitch map (default General MIDI); pads you taught in "
                         "learn mode win over it")
-    p.add_argument("--learn", action="store_true",
-                   help="learn mode first: for each hitpoint the song plays, hit its pad "
-                        "when asked; the pads are saved in your config folder (pads.toml) "
-                        "for this kit and used from then on")
     add_grading_options(p)
     p.set_defaults(func=run)
 
@@ -75,9 +71,6 @@ def run(args) -> int:
     inp = open_input(args.midi_in)
     # With --json, stdout is the JSON alone: the count-in goes to stderr.
     out = sys.stderr if args.json else sys.stdout
-    if args.learn:
-        learned = _learn(inp, play_kit, song, song_kit, learned, out)
-        pads = PadMap(play_kit, args.map, learned)
     what = f"block {args.block}" if args.block is not None else "the song"
     loops = f", {args.loops} times" if args.loops > 1 else ""
     print(f"{song.title}: playing {what}{loops} at {tempo:g} BPM, {length:.1f} s, from "
@@ -116,35 +109,6 @@ def run(args) -> int:
     print_report(f"{song.title} at {tempo:g} BPM", result, sys.stdout.isatty())
     print(f"\ntake saved: {mid}\nscore saved: {js}")
     return 0
-
-
-LEARN_TIMEOUT_S = 30.0  # a pad not hit by then keeps the map's note
-
-
-def _learn(inp, play_kit, song, song_kit, learned, out):
-    """Asks for a pad for each hitpoint the song plays (on the kit played), saves them."""
-    from drumtutor.core.listen.padmap import learn_session, save_learned, translation
-
-    used = {hid for b in song.blocks for hid, _ in b.notes}
-    tr = translation(song_kit, play_kit) if play_kit is not song_kit else None
-    if tr is not None:
-        used = {tr[h] for h in used if h in tr}
-    wanted = [h for h in play_kit.hitpoint_ids() if h in used]
-
-    def ask(hid: str) -> None:
-        print(f"learn: hit the pad for {hid}", file=out, flush=True)
-
-    try:
-        learned, skipped = learn_session(inp, wanted, ask, learned, LEARN_TIMEOUT_S)
-    except BaseException:
-        inp.close()
-        raise
-    for hid in skipped:
-        print(f"drumtutor: warning: no pad hit for {hid} within {LEARN_TIMEOUT_S:g} s: it "
-              "keeps the map's pad", file=sys.stderr)
-    path = save_learned(play_kit, learned)
-    print(f"pads saved: {path}", file=out, flush=True)
-    return learned
 
 
 def _is_fifo(path: str) -> bool:

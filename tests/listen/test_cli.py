@@ -10,14 +10,12 @@ import subprocess
 import sys
 import threading
 import time
-import tomllib
 from pathlib import Path
 
 import pytest
 
 from drumtutor.core.formats.drummap import KitMap
 from drumtutor.core.listen import score as score_mod
-from drumtutor.core.listen.padmap import pads_path
 from drumtutor.core.listen.ports import rtmidi_available
 from drumtutor.core.listen.rawmidi import MAX_SYSEX
 from drumtutor.core.listen.score import Hit
@@ -328,42 +326,3 @@ def test_record_survives_a_hostile_stream(tmp_path):
     assert doc["ended"] == "gone"  # the writer closed its end
     assert doc["summary"]["extra"] >= 100_000 - doc["summary"]["notes"]
 
-
-def test_record_learn_mode_asks_for_each_pad_and_uses_them(block1, tmp_path):
-    """A module sending its own notes (100 + the hitpoint's place in the kit): taught in
-    learn mode, the take lands on the right hitpoints and the pads are saved."""
-    _, kit, ss = block1
-    ids = kit.hitpoint_ids()
-    pitch = {h: 100 + i for i, h in enumerate(ids)}
-    dev = tmp_path / "midiC9D0"
-    os.mkfifo(dev)
-    p = subprocess.Popen([sys.executable, "-m", "drumtutor.cli", "record", str(SONG),
-                          "--midi-in", str(dev), "--tempo", "200", "--block", "1", "--learn"],
-                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    fd = os.open(dev, os.O_WRONLY)
-    asked, lines = [], []
-    try:
-        for line in p.stdout:  # answer each prompt as the student would
-            lines.append(line)
-            m = re.match(r"learn: hit the pad for (\S+)$", line.strip())
-            if m:
-                asked.append(m.group(1))
-                os.write(fd, bytes([0x99, pitch[m.group(1)], 100]))
-            elif line.startswith("Rock beat: playing"):
-                break
-        t0 = time.monotonic() + 4 * 60 / 200
-        for s in ss:
-            time.sleep(max(0.0, t0 + s.time - time.monotonic()))
-            os.write(fd, bytes([0x99, pitch[s.hitpoint], min(127, s.velocity)]))
-    finally:
-        os.close(fd)
-    rest, err = p.communicate(timeout=120)
-    out = "".join(lines) + rest
-    assert p.returncode == 0, err
-    song_ids = {h for b in block1[0].blocks for h, _ in b.notes}
-    assert asked == [h for h in ids if h in song_ids]
-    assert f"pads saved: {pads_path()}" in out
-    saved = tomllib.loads(pads_path().read_text())["kits"][kit.name]
-    assert saved == {str(pitch[h]): h for h in asked}
-    mid = Path(re.search(r"^take saved: (.+)$", out, re.MULTILINE).group(1))
-    assert [h.hitpoint for h in read_take(mid, kit).hits] == [s.hitpoint for s in ss]
