@@ -1,4 +1,4 @@
-"""Seeded kits for the motion gate (issue 20, item 1): the default kit set up the way many
+"""Seeded kits for the motion gate (material the motion was not tuned to): the default kit set up the way many
 drummers set theirs up -- snare, throne, hi-hat and ride heights and distances, one or two
 crashes on either side, one to three rack toms, one or two floor toms, now and then a
 splash, a china or a cowbell, a left-handed mirror -- every change made through the kit
