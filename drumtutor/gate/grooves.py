@@ -1,4 +1,4 @@
-"""Seeded grooves for the motion gate (issue 20, item 1): one to four bars in any meter the
+"""Seeded grooves for the motion gate (material the motion was not tuned to): one to four bars in any meter the
 song model supports, 40..200 BPM, using every stroke kind the kit offers -- rimshots
 (the snare rim's shoulder stroke), the ride bell, the hi-hat's and crashes' edges, open,
 half and closed hi-hat under the stick and the hi-hat foot, flams, drags, doubles (two
