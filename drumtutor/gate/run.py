@@ -1,4 +1,4 @@
-"""The motion gate's runner (issue 20, item 1): plays seeded (kit, groove) pairs and the
+"""The motion gate's runner (is the motion good beyond the demos?): plays seeded (kit, groove) pairs and the
 Groove MIDI Dataset's performances, measures every hand stroke with check-motion's posture
 pass (drumtutor.core.motion.check.posture_pass, at 240 fps) and prints the share of clean
 hand strokes, overall and by rule, with the worst cases written to a folder so each can be
