@@ -3,12 +3,14 @@ reported; a song exported imports back the same; human timing snaps to the grid;
 kit or the rules cannot take is reported with its time."""
 from __future__ import annotations
 
+import struct
 import subprocess
 import sys
 
 import mido
 import pytest
 
+from drumtutor.core.base.errors import DrumtutorError
 from drumtutor.core.formats import midi
 from drumtutor.core.formats.midifile import OutNote, write
 from drumtutor.core.song.files import load_song, save_song
@@ -220,9 +222,9 @@ def test_a_note_past_the_bar_limit_is_a_one_line_error(default_kit, tmp_path):
     # escaped as TooLong instead of the reader's own error.
     out = tmp_path / "far.mid"
     # (human timing: one note off the exact ticks, so the grid is snapped to)
-    out.write_bytes(write(out, [OutNote(0.013, 36, 100), OutNote(90000 + 1 / 3, 38, 100)], 120.0,
+    out.write_bytes(write(out, [OutNote(0.013, 36, 100), OutNote(4500 + 1 / 3, 38, 100)], 120.0,
                           (4, 4), "far"))
-    with pytest.raises(midi.MidiError, match="too long to import: more than 20000 bars"):
+    with pytest.raises(midi.MidiError, match="too long to import: more than 1000 bars"):
         midi.read(out, default_kit)
 
 
@@ -285,3 +287,48 @@ def test_place_controller_is_read_only_from_our_own_files(default_kit, tmp_path)
     mf.save(str(out))
     song, _ = midi.read(out, default_kit)
     assert {(h, t) for _, h, _, _, _, _, t in flat(song)} == {("hihat/bow", None)}
+
+
+def _smf(events: bytes) -> bytes:
+    """A type-0 MIDI file around one track's raw event bytes."""
+    return (b"MThd" + struct.pack(">IHHH", 6, 0, 1, 480)
+            + b"MTrk" + struct.pack(">I", len(events) + 4) + events + b"\x00\xff\x2f\x00")
+
+
+def test_a_file_of_a_million_running_status_notes_is_refused_before_it_is_parsed(tmp_path):
+    """3 MB of notes (the tester's 10^6 took 47 s and 892 MiB): refused by its size, in
+    one line, before mido holds an object per event."""
+    bomb = tmp_path / "notes.mid"
+    bomb.write_bytes(_smf(b"\x00\x99\x26\x64" + b"\x01\x26\x64" * (10**6 - 1)))
+    out = tmp_path / "out.toml"
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "import", str(bomb), "-o", str(out)],
+                       cwd=ROOT, capture_output=True, text=True, check=False, timeout=60)
+    assert r.returncode != 0
+    assert r.stderr.count("\n") == 1 and "notes.mid" in r.stderr and "too large" in r.stderr
+    assert not out.exists()
+
+
+def test_more_notes_than_a_song_holds_are_refused_in_one_line(default_kit, tmp_path):
+    many = tmp_path / "many.mid"  # 25,000 notes in 75 KB: under the size limit
+    many.write_bytes(_smf(b"\x00\x99\x26\x64" + b"\x01\x26\x64" * 24_999))
+    with pytest.raises(DrumtutorError, match="too many drum notes for one song .*25000"):
+        midi.read(many, default_kit)
+
+
+def test_a_hundred_thousand_tempo_changes_import_in_linear_time(default_kit, tmp_path):
+    """10^4 tempo changes took 13.6 s, 10^5 over 60 s (a list of them per lookup): refused
+    past the limit, and up to it every lookup is a bisection (no timing asserted; a
+    quadratic path would take minutes and hit the test's timeout)."""
+    def tempo_track(n: int) -> bytes:
+        ev = b"".join(b"\x01\xff\x51\x03" + struct.pack(">I", 400000 + i % 1000)[1:]
+                      for i in range(n))
+        return _smf(ev + b"".join(b"\x78\x99\x26\x64" for _ in range(2000)))  # 16ths
+
+    over = tmp_path / "over.mid"
+    over.write_bytes(tempo_track(10**5))
+    with pytest.raises(DrumtutorError, match="too many tempo changes"):
+        midi.read(over, default_kit)
+    under = tmp_path / "under.mid"
+    under.write_bytes(tempo_track(19_000))
+    _, report = midi.read(under, default_kit)
+    assert report.placed == 2000

@@ -19,6 +19,7 @@ MAX_TOML_BYTES = 4 * MiB          # a kit or song file
 MAX_VRML_BYTES = 32 * MiB         # a humanoid file on disk (plain or gzipped)
 MAX_VRML_TEXT = 64 * MiB          # ... and after decompression
 MAX_INLINE_FILES = 256            # files one humanoid may pull in through Inline
+MAX_MIDI_BYTES = 1 * MiB          # a MIDI file (the longest Groove MIDI Dataset file: 70 KB)
 MAX_NAME_BYTES = 255              # one path component (sound, kit file)
 MAX_PATH_BYTES = 1024             # a whole path as written in a file
 
@@ -33,6 +34,8 @@ MAX_BLOCKS = 1000
 MAX_NOTES = 20_000                # in the whole song
 MAX_LOOPS = 1000
 MAX_STROKES = 200_000             # in one performance (all loops)
+MAX_TEMPO_CHANGES = 20_000        # in one imported file (a tempo map played live: hundreds)
+MAX_METER_CHANGES = MAX_BLOCKS    # every bar its own meter at most
 
 # ---- sounds -----------------------------------------------------------------------------
 MAX_SOUND_BYTES = 64 * MiB        # a sound file on disk, and a copy of one

@@ -11,11 +11,14 @@ import itertools
 from collections import Counter
 from dataclasses import dataclass, field
 
+from drumtutor.core.base.limits import MAX_BLOCKS
 from drumtutor.core.song.model import TICKS_PER_STEP, Block, Meter, Note, Song
 from drumtutor.core.song.rules import check_note
 
 TICKS_PER_QUARTER = 24
-MAX_BARS = 20000  # ~11 hours of 4/4 at 120 BPM: a file longer than this is broken
+# Every bar becomes a block, and a song holds MAX_BLOCKS (a file past it was imported into
+# a song that `check` then refused): refused at import instead, saying how to go on.
+MAX_BARS = MAX_BLOCKS
 
 
 class TooLong(ValueError):
@@ -105,7 +108,8 @@ def bar_starts(meters: list[tuple[int, Meter]], end_tick: int) -> tuple[list[int
     t, mi = 0, 0
     while t <= end_tick or not starts:
         if len(starts) >= MAX_BARS:
-            raise TooLong(f"more than {MAX_BARS} bars")
+            raise TooLong(f"more than {MAX_BARS} bars (a song holds at most {MAX_BLOCKS} "
+                          "blocks: split the file)")
         while mi + 1 < len(meters) and meters[mi + 1][0] <= t:
             mi += 1
         bar = meters[mi][1].bar_steps * TICKS_PER_STEP
@@ -126,7 +130,7 @@ def where(tick: int, starts: list[int], meter: Meter) -> str:
 
 def _at(changes: list[tuple[int, object]], tick: int):
     """The value of (tick, value) changes in effect at ``tick``."""
-    i = bisect.bisect_right([t for t, _ in changes], tick) - 1
+    i = bisect.bisect_right(changes, tick, key=lambda c: c[0]) - 1  # no list per call
     return changes[max(i, 0)][1]
 
 

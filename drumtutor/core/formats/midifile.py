@@ -10,6 +10,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from drumtutor.core.base.errors import DrumtutorError
+from drumtutor.core.base.limits import (
+    MAX_METER_CHANGES,
+    MAX_MIDI_BYTES,
+    MAX_NOTES,
+    MAX_TEMPO_CHANGES,
+    check_count,
+    check_file_size,
+)
 
 DRUM_CHANNEL = 9  # MIDI channel 10, counted from 0
 HIHAT_PEDAL_CC = 4  # foot controller: how far the hi-hat is closed (0 open .. 127 closed)
@@ -57,8 +65,9 @@ class Performance:
     other_channels: int = 0  # notes that are not percussion (not channel 10)
 
     def bpm_at(self, beats: float) -> float:
-        starts = [b for b, _ in self.tempos]
-        i = bisect.bisect_right(starts, beats + 1e-9) - 1
+        # by bisection on the changes themselves: called for every hit, so a file with
+        # 10^5 tempo changes must not cost a list of them per call
+        i = bisect.bisect_right(self.tempos, beats + 1e-9, key=lambda c: c[0]) - 1
         return self.tempos[max(i, 0)][1] if self.tempos else 120.0
 
 
@@ -67,6 +76,8 @@ def read(path: str | Path) -> Performance:
     import mido
 
     path = Path(path)
+    # mido holds every event as an object (10^6 notes: ~15 s and 270 MiB): the size first
+    check_file_size(path, MAX_MIDI_BYTES, MidiError)
     try:
         mf = mido.MidiFile(str(path), clip=True)
     except FileNotFoundError:
@@ -136,6 +147,9 @@ def read(path: str | Path) -> Performance:
                                  cc4.get(msg.channel), place.get(msg.channel)))
     if not perf.meters:
         perf.meters.append((0.0, 4, 4))
+    check_count(len(perf.hits), MAX_NOTES, "drum notes for one song (split the file)", path)
+    check_count(len(perf.tempos), MAX_TEMPO_CHANGES, "tempo changes", path)
+    check_count(len(perf.meters), MAX_METER_CHANGES, "meter changes", path)
     return perf
 
 
