@@ -364,8 +364,9 @@ def posture_pass(perf: Performance, out: list[StrokeCheck], fps: float = P.POSTU
     times = sw.times
     sk = perf.rig.skel
     pos, rot = forward_many(perf.rig, sw.poses)
+    low, high = _trunk_joints(sk)
     left, up, fwd = P.trunk_frame(pos[:, sk.index(D.L_SHOULDER)], pos[:, sk.index(D.R_SHOULDER)],
-                                  pos[:, sk.index(D.LOWER_SPINE)], pos[:, sk.index(D.UPPER_SPINE)])
+                                  pos[:, low], pos[:, high])
     m = perf.kit.world_matrices()
     model = sw.model
     behind_share = {}
@@ -427,6 +428,24 @@ def posture_pass(perf: Performance, out: list[StrokeCheck], fps: float = P.POSTU
             c.rules = stroke_rules(c)
             c.clean = not c.rules
     return posture_summary(out, fps, behind_share)
+
+
+def _trunk_joints(sk) -> tuple[int, int]:
+    """(low, high) joints of the trunk's up axis: the lower spine (vl5) and the joint both
+    shoulders hang from (vt1 on the default drummer). A humanoid without a vl5 uses its
+    root; the high joint is found from the shoulders, whatever its name."""
+    def chain(j: int) -> list[int]:
+        out = []
+        while j >= 0:
+            out.append(j)
+            j = int(sk.parent[j])
+        return out
+
+    left, right = chain(sk.index(D.L_SHOULDER)), chain(sk.index(D.R_SHOULDER))
+    high = next(j for j in left if j in set(right))
+    names = set(sk.names)
+    low = sk.index(D.LOWER_SPINE) if D.LOWER_SPINE in names else chain(high)[-1]
+    return low, high
 
 
 def stroke_rules(c: StrokeCheck) -> list[str]:
