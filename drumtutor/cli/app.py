@@ -89,9 +89,9 @@ def ask_outside(exc, ask=input, say=print) -> bool:
     """Shows the paths that lead outside their folder and asks whether to use them."""
     paths_shown = [exc.path] if getattr(exc, "path", None) else [
         p.path for p in getattr(exc, "outside", []) if p.path is not None]
-    say(f"drumtutor: {exc}")
+    say(shown(f"drumtutor: {exc}"))
     for p in paths_shown:
-        say(f"  outside path: {p}")
+        say(shown(f"  outside path: {p}"))
     try:
         answer = ask("Use it anyway? (y: use it this time, Enter: no) ").strip().lower()
     except EOFError:
@@ -156,7 +156,7 @@ def ask_for_kit(song_path: Path, missing, ask=input, say=print):
     from drumtutor.core.kit.files import load_kit_report
     from drumtutor.core.song.files import load_song_report
 
-    say(f"drumtutor: {missing}")
+    say(shown(f"drumtutor: {missing}"))
     while True:
         try:
             answer = ask("Where is the kit? (path, Enter for the default kit, q to quit) ").strip()
@@ -169,9 +169,9 @@ def ask_for_kit(song_path: Path, missing, ask=input, say=print):
             kl = load_kit_report(kit_path)
             sl = load_song_report(song_path, kl.kit)
         except DrumtutorError as exc:
-            say(f"drumtutor: {exc}")
+            say(shown(f"drumtutor: {exc}"))
             continue
-        say(f"using the kit {kit_path} (saving the song will refer to it)")
+        say(shown(f"using the kit {kit_path} (saving the song will refer to it)"))
         return sl.kit, sl.song, [*kl.warnings, *sl.warnings]
 
 
