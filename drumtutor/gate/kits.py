@@ -74,7 +74,7 @@ class GateKit:
                 f"{self.hihat_y:.3f} m, ride {self.ride}, crashes {'+'.join(self.crashes)}, "
                 f"{self.rack_toms} rack / {self.floor_toms} floor toms"
                 + (f", {', '.join(self.extras)}" if self.extras else "")
-                + (", left-handed" if self.lefty else ""))
+                + (", left-handed (mirrored: the sides above swap)" if self.lefty else ""))
 
 
 @lru_cache(maxsize=1)
@@ -203,10 +203,10 @@ def _draw(seed: int, sub: int) -> GateKit:
         kit = ops.mirror_kit(kit)  # what `drumtutor mirror` writes
         kit.path = _default().path  # the sounds are the default kit's
         g.kit = kit
-    kit.name = f"gate-kit-{seed}"
-    kit.info = g.describe()
     g.throne_height = kit.throne_height
     g.throne_z = kit.throne_position[2]
+    kit.name = f"gate-kit-{seed}"
+    kit.info = g.describe()
     return g
 
 
