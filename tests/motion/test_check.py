@@ -130,6 +130,14 @@ def test_cli_json_keeps_its_keys_and_adds_the_new_ones_and_strict_fails_on_a_bre
         assert OLD_STROKE_KEYS | NEW_STROKE_KEYS <= set(s)
     assert OLD_SUMMARY_KEYS | NEW_SUMMARY_KEYS <= set(doc["summary"])
     assert doc["summary"]["fps"] == CHECK_FPS
+    # The posture pass (drumtutor.core.motion.posture) at its own rate, per hand stroke.
+    post = doc["summary"]["posture"]
+    assert post["fps"] == 240.0 and post["hand_strokes"] > 0
+    hand = [s for s in doc["strokes"] if s["limb"] in ("RH", "LH")]
+    assert len(hand) == post["hand_strokes"]
+    assert post["clean"] == sum(s["clean"] for s in hand)
+    for rule, n in post["by_rule"].items():
+        assert n == sum(rule in s["rules"] for s in hand)
     strict = _cli(song, "--json", "--strict")
     assert strict.returncode == (1 if doc["summary"]["breaches"] else 0)
     assert json.loads(strict.stdout)["summary"] == doc["summary"]
