@@ -4,7 +4,7 @@ outputs left damaged (issue 25, item 4).
 
 For each writer a child process runs the command over and over (``drumtutor.cli.main``
 with ``--force``), switching between two inputs that give different outputs, and is
-SIGKILLed after a random wait of up to a few of its saves. After each kill the output
+SIGKILLed after a random wait of up to 1.5 of its saves (``--span``). After each kill the output
 must be whole: byte for byte one of the two outputs the command writes when left alone
 (images: a PNG / GIF that decodes completely at the size asked). A missing, partial or
 other file is damaged. After the last kill one save runs to its end and must leave no
@@ -149,7 +149,8 @@ def temps(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if ".tmp" in p.name)
 
 
-def trial_writer(w: Writer, work: Path, trials: int, rng: random.Random) -> tuple[int, int]:
+def trial_writer(w: Writer, work: Path, trials: int, rng: random.Random,
+                 span_saves: float) -> tuple[int, int]:
     """(damaged, temp files left after the next save) for ``trials`` kills of ``w``."""
     folder = work / f"out-{w.name}"
     folder.mkdir()
@@ -165,7 +166,7 @@ def trial_writer(w: Writer, work: Path, trials: int, rng: random.Random) -> tupl
         refs.append(out.read_bytes())
     if refs[0] == refs[1]:
         raise SystemExit(f"kill_during_save: {w.name}'s two saves write the same bytes")
-    span = 2.5 * max(took)
+    span = span_saves * max(took)
     damaged = 0
     for _ in range(trials):
         pid = fork(argvs, loop=True)
@@ -189,6 +190,9 @@ def main() -> int:
     ap.add_argument("--writer", action="append", default=None,
                     help="only this writer (repeatable); default: every one")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--span", type=float, default=1.5, metavar="SAVES",
+                    help="each kill comes after a random wait of up to this many times the "
+                         "longer save's time (1.5)")
     args = ap.parse_args()
     for m in PRELOAD:
         importlib.import_module(m)
@@ -202,7 +206,7 @@ def main() -> int:
     try:
         for w in chosen:
             t0 = time.perf_counter()
-            damaged, left = trial_writer(w, work, args.trials, rng)
+            damaged, left = trial_writer(w, work, args.trials, rng, args.span)
             bad += damaged + left
             print(f"{w.name}: {args.trials} trials, {damaged} damaged, {left} temp files left "
                   f"({time.perf_counter() - t0:.0f} s)", flush=True)
