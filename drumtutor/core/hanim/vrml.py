@@ -39,7 +39,7 @@ from drumtutor.core.hanim.fieldtypes import (
 
 _TOKEN = re.compile(
     r"""(?P<num>[+-]?(?:0[xX][0-9a-fA-F]+|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?))
-      |(?P<str>"(?:[^"\\]|\\.)*")
+      |(?P<str>"(?:[^"\\]++|\\.)*+")
       |(?P<punct>[\[\]{}.])
       |(?P<id>[^\x00-\x20"'\#,.\[\]\\{}+\-0-9\x7f][^\x00-\x20"'\#,.\[\]\\{}\x7f]*)""",
     re.VERBOSE | re.DOTALL,
@@ -51,6 +51,19 @@ _INTERFACE_KINDS = ("eventIn", "eventOut", "field", "exposedField")
 # Nodes nested deeper than this are refused (real humanoids nest well under a hundred
 # levels); with ``deep_recursion`` it keeps the recursive descent within Python's limit.
 MAX_DEPTH = 250
+# A string is a name, a url or an info line: the longest in real humanoids is a few hundred
+# bytes. (A 10 MB one took 1.7 GB in the tokenizer's backtracking before its pattern
+# became possessive.)
+MAX_STRING = 64 * 1024
+# Nodes once every USE and Inline is expanded, as a program walking the scene meets them:
+# 10 USEs a level for 9 levels (2.6 KB) or 30 files inlining the next twice are 10^9 nodes
+# that nothing can walk. The default drummer expands to ~300 nodes; real H-Anim figures
+# with their skin to a few thousand.
+MAX_EXPANDED_NODES = 50_000
+# One list of numbers as text: ~1.2 million numbers, a skin of 300,000 triangles (real
+# figures: tens of thousands). Split into words it holds ~100 MiB for a moment; 3x10^6
+# faces (84 MB) took 2 GB.
+MAX_LIST_TEXT = 8 * 1024 * 1024
 
 
 @contextmanager
@@ -127,6 +140,7 @@ class _Parser:
         self.inlines: list[Node] = []
         self.quiet = 0  # > 0 inside PROTO bodies: no warnings, IS allowed
         self.depth = 0
+        self.nodes = 0
         self.proto_stack: list[str] = []
         self.proto_children: dict[str, list[str]] = {}
         self._peeked: tuple[str, str, int, int] | None = None
@@ -166,6 +180,9 @@ class _Parser:
                     ch = self.text[pos]
                     msg = "unterminated string" if ch == '"' else f"unexpected character {ch!r}"
                     raise self.error(msg, pos)
+                if m.lastgroup == "str" and m.end() - pos > MAX_STRING:
+                    raise self.error(f"a string of {m.end() - pos} bytes (at most "
+                                     f"{MAX_STRING})", pos)
                 self._peeked = (m.lastgroup or "", m.group(), pos, m.end())
         return self._peeked
 
@@ -302,6 +319,9 @@ class _Parser:
         self.expect("{", f"'{{' after the node type {ntype}")
         if self.depth >= MAX_DEPTH:
             raise self.error(f"nodes nested more than {MAX_DEPTH} deep", start)
+        self.nodes += 1  # 10^6 joints held 1.7 GB once parsed: refused while parsing
+        if self.nodes > MAX_EXPANDED_NODES:
+            raise self.error(f"more than {MAX_EXPANDED_NODES} nodes", start)
         self.depth += 1
         try:
             return self.node_body(ntype, start, def_name)
@@ -455,6 +475,9 @@ class _Parser:
         integer = ftype == "MFInt32"
         close = self.text.find("]", body)
         values: np.ndarray | None = None
+        if close - body > MAX_LIST_TEXT:
+            raise self.error(f"a list of {(close - body) / limits.MiB:.0f} MiB of numbers (at "
+                             f"most {MAX_LIST_TEXT // limits.MiB} MiB)", start)
         if close >= 0:
             chunk = self.text[body:close]
             if "#" not in chunk and '"' not in chunk and "x" not in chunk and "X" not in chunk:
@@ -680,4 +703,41 @@ def load_vrml(path: str | Path, _stack: tuple[Path, ...] = (),
             cache[key] = load_vrml(target, stack, cache, root)
             scene.warnings.extend(cache[key].warnings)
         node.inline = cache[key].roots
+    if not _stack:
+        n = expanded_nodes(scene.roots)
+        if n > MAX_EXPANDED_NODES:
+            raise HanimError(f"DEF/USE and Inline expand to {n:.3g} nodes (at most "
+                             f"{MAX_EXPANDED_NODES})", file)
     return scene
+
+
+def _child_nodes(node: Node) -> list[Node]:
+    out = []
+    for value in node.fields.values():
+        if isinstance(value, Node):
+            out.append(value)
+        elif isinstance(value, list):
+            out.extend(v for v in value if isinstance(v, Node))
+    if node.inline:
+        out.extend(node.inline)
+    return out
+
+
+def expanded_nodes(roots: list[Node]) -> int:
+    """How many nodes a walk of the scene meets, each USE and Inline expanded where it
+    stands; counted once per distinct node (memoised), so a bomb is measured in
+    microseconds without being walked."""
+    size: dict[int, int] = {}
+    for root in roots:
+        stack = [(root, False)]
+        while stack:
+            node, done = stack.pop()
+            if id(node) in size:
+                continue
+            kids = _child_nodes(node)
+            if done:
+                size[id(node)] = 1 + sum(size.get(id(k), 0) for k in kids)
+                continue
+            stack.append((node, True))
+            stack.extend((k, False) for k in kids if id(k) not in size)
+    return sum(size[id(r)] for r in roots)
