@@ -9,11 +9,16 @@ Each reader runs in its own process from a seed corpus (tests/hardening/fuzzing.
 checkout's real files and our own hostile ones; the corpus grows in OUT/corpus-READER as
 libFuzzer finds new coverage). An input a reader refuses with the project's one-line error
 is fine; any other exception is counted as *unexpected* and the input kept in
-OUT/unexpected-READER/ (the run goes on). At the end each reader prints one line:
+OUT/unexpected-READER/ (the run goes on). So is an input that takes longer than
+--slow-seconds (5 s) or raises the process's peak memory by more than --memory-mib
+(500 MiB): kept in OUT/slow-READER/ and OUT/memory-READER/, since a reader that hangs or
+swells inside the limits is as much a finding as one that crashes. At the end each reader
+prints one line:
 
-    fuzz kit: 100000 inputs, 0 unexpected exceptions (99812 refused, 188 accepted), 812 s
+    fuzz kit: 100000 inputs, 0 unexpected exceptions, 0 slow, 0 memory (99812 refused,
+    188 accepted), 812 s
 
-and the script exits 1 when any reader had an unexpected exception. Without atheris
+and the script exits 1 when any reader had a finding of any kind. Without atheris
 (``pip install '.[fuzz]'``) it says so and mutates the seeds at random instead.
 """
 from __future__ import annotations
@@ -23,6 +28,7 @@ import hashlib
 import json
 import os
 import random
+import resource
 import subprocess
 import sys
 import time
@@ -35,12 +41,20 @@ READERS = ["kit", "song", "song+kit", "vrml", "sample", "midi", "hydrogen-kit", 
            "groovescribe"]
 
 
-def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None:
+def _peak_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+
+
+def _child(reader: str, runs: int, seconds: int, out: Path, engine: str,
+           slow_s: float = 5.0, memory_mib: float = 500.0) -> None:
     from tests.hardening import fuzzing
 
     counts = {fuzzing.OK: 0, fuzzing.REFUSED: 0, fuzzing.UNEXPECTED: 0}
     kinds: dict[str, int] = {}
-    bad_dir = out / f"unexpected-{reader.replace('+', '-')}"
+    found = {"slow": 0, "memory": 0}
+    slowest = [0.0]
+    tag = reader.replace('+', '-')
+    bad_dir = out / f"unexpected-{tag}"
     t0 = time.monotonic()
     ws = fuzzing.Workspace()
     fuzzing.prepare(reader, ws)
@@ -48,8 +62,24 @@ def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None
 
     deadline = t0 + seconds
 
+    def keep(kind: str, data: bytes) -> None:
+        found[kind] += 1
+        where = out / f"{kind}-{tag}"
+        where.mkdir(parents=True, exist_ok=True)
+        (where / hashlib.sha1(data).hexdigest()).write_bytes(data)
+
     def one(data: bytes) -> None:
+        # The peak only grows, so an input is charged what it adds to the highest peak so
+        # far: the first input that swells the reader is kept (later ones like it add
+        # nothing new, which is what a finding needs).
+        peak0, t = _peak_mib(), time.monotonic()
         result, exc = fuzzing.run_one(target, ws, data)
+        took = time.monotonic() - t
+        slowest[0] = max(slowest[0], took)
+        if took > slow_s:
+            keep("slow", data)
+        if _peak_mib() - peak0 > memory_mib:
+            keep("memory", data)
         counts[result] += 1
         n = sum(counts.values())
         if n % 1000 == 0:
@@ -68,6 +98,8 @@ def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None
         summary = {"reader": reader, "engine": engine, "inputs": n,
                    "unexpected": counts[fuzzing.UNEXPECTED], "refused": counts[fuzzing.REFUSED],
                    "accepted": counts[fuzzing.OK], "seconds": round(time.monotonic() - t0),
+                   "slow": found["slow"], "memory": found["memory"],
+                   "slowest_s": round(slowest[0], 2), "peak_mib": round(_peak_mib()),
                    "kinds": kinds}
         (out / f"summary-{reader.replace('+', '-')}.json").write_text(json.dumps(summary))
         if close:
@@ -87,10 +119,12 @@ def _child(reader: str, runs: int, seconds: int, out: Path, engine: str) -> None
             import drumtutor.core.kit.files
             import drumtutor.core.song.files  # noqa: F401
         # libFuzzer: -runs bounds the inputs, -max_total_time the seconds; inputs up to
-        # 64 KiB (real kits and songs are a few KiB); a hung input fails after 20 s.
+        # 64 KiB (real kits and songs are a few KiB). An input over slow_s is a finding
+        # (kept above); libFuzzer's own timeout only stops one that would never end.
         args = [sys.argv[0], f"-runs={runs + 10}", f"-max_total_time={seconds + 60}",
                 "-max_len=65536",
-                "-timeout=20", "-rss_limit_mb=3072", "-print_final_stats=0",
+                f"-timeout={max(60, int(slow_s * 4))}", "-rss_limit_mb=3072",
+                "-print_final_stats=0",
                 "-close_fd_mask=3", str(corpus)]
         atheris.Setup(args, one)
         atheris.Fuzz()
@@ -126,6 +160,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=100_000, help="inputs per reader (100000)")
     ap.add_argument("--seconds", type=int, default=3600, help="time limit per reader (3600)")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "fuzz")
+    ap.add_argument("--slow-seconds", type=float, default=5.0,
+                    help="an input taking longer is a finding (5)")
+    ap.add_argument("--memory-mib", type=float, default=500.0,
+                    help="an input raising the peak memory by more is a finding (500)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -138,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
         print("fuzz: atheris is not installed (pip install '.[fuzz]'): mutating the seeds at "
               "random instead, without coverage feedback", file=sys.stderr)
     if args.child:
-        _child(args.reader, args.runs, args.seconds, args.out, engine)
+        _child(args.reader, args.runs, args.seconds, args.out, engine, args.slow_seconds,
+               args.memory_mib)
         return 0
     readers = READERS if args.reader == "all" else [args.reader]
     bad = False
@@ -146,7 +185,8 @@ def main(argv: list[str] | None = None) -> int:
         summary = args.out / f"summary-{reader.replace('+', '-')}.json"
         summary.unlink(missing_ok=True)
         cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--reader", reader,
-               "--runs", str(args.runs), "--seconds", str(args.seconds), "--out", str(args.out)]
+               "--runs", str(args.runs), "--seconds", str(args.seconds), "--out", str(args.out),
+               "--slow-seconds", str(args.slow_seconds), "--memory-mib", str(args.memory_mib)]
         log = args.out / f"log-{reader.replace('+', '-')}.txt"
         with open(log, "wb") as fh:
             rc = subprocess.call(cmd, stdout=fh, stderr=subprocess.STDOUT,
@@ -157,12 +197,14 @@ def main(argv: list[str] | None = None) -> int:
             print(f"fuzz {reader}: the fuzzer stopped without a summary (exit {rc}; see {log})")
             bad = True
             continue
-        print(f"fuzz {reader}: {s['inputs']} inputs, {s['unexpected']} unexpected exceptions "
-              f"({s['refused']} refused, {s['accepted']} accepted), {s['seconds']} s "
-              f"[{s['engine']}]", flush=True)
+        print(f"fuzz {reader}: {s['inputs']} inputs, {s['unexpected']} unexpected exceptions, "
+              f"{s['slow']} slow (> {args.slow_seconds:g} s), {s['memory']} memory "
+              f"(> {args.memory_mib:g} MiB) ({s['refused']} refused, {s['accepted']} "
+              f"accepted; slowest {s['slowest_s']} s, peak {s['peak_mib']} MiB), "
+              f"{s['seconds']} s [{s['engine']}]", flush=True)
         for kind, n in sorted(s["kinds"].items(), key=lambda kv: -kv[1]):
             print(f"    {n} x {kind}")
-        bad = bad or s["unexpected"] > 0
+        bad = bad or s["unexpected"] > 0 or s["slow"] > 0 or s["memory"] > 0
     return 1 if bad else 0
 
 
