@@ -69,6 +69,10 @@ class PlannerLimits:
     w_crossed: float = 0.05  # per instant: crossed over the other arm is normal, not free
     w_flat_cross: float = 0.6  # ... the lead arm over the other at nearly the same height
     w_lead: float = 0.8
+    # The other hand taking a beat of the time the lead hand keeps on the hi-hat or ride
+    # while the lead is free (a teacher's 8ths are all right-handed, or strictly
+    # alternating when fast): costlier than a run's off-beat, cheaper than a rushed lead.
+    w_time_beat: float = 2.0
     w_reach: float = 3.0
     w_unreachable: float = 1000.0
     cross_reach: float = 0.25  # reaching this far past the other shoulder costs nothing
@@ -526,6 +530,10 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
                             lim.comfort_cymbal if cym else lim.comfort_drum)
                         if in_run and strong and hand != lead:  # the other hand on the beat
                             c += lim.w_lead
+                        if len(opt) == 1 and hand != lead and not grace \
+                                and _keeps_time(geo, hid) \
+                                and max(strokes[i].accent for i in idx) > 0:
+                            c += lim.w_time_beat
                     c += crossing_cost(new["RH"], new["LH"], now)
                     key = _state_key(new["RH"], new["LH"], now, lim)
                     if key not in nxt or c < nxt[key][0]:
@@ -554,6 +562,12 @@ def _natural(geo: KitGeometry, strokes: list[Stroke], lim: PlannerLimits,
 def _time_keeping(geo: KitGeometry, hid: str) -> bool:
     """A tip stroke on a hi-hat or ride: where one hand keeps time."""
     return geo.role[hid] in ("hihat", "ride") and geo.kind[hid] == "tip"
+
+
+def _keeps_time(geo: KitGeometry, hid: str) -> bool:
+    """Any stick stroke on a hi-hat or ride (tip on the bow, shoulder on the edge, the
+    bell): the strokes a groove keeps time with, which the lead hand plays on the beat."""
+    return geo.role[hid] in ("hihat", "ride") and geo.kind[hid] in STICK_KINDS
 
 
 def _at_rest(hs: HandState, now: float, lim: PlannerLimits) -> bool:
