@@ -55,10 +55,10 @@ def fit_seat(skel: Skeleton, kit: Kit, throne_height: float, feet: dict,
     it (see the module docstring). ``move``: whether the hips may move on the seat (else
     only the feet turn)."""
     base = seat(skel, throne_height, feet["RF"], feet["LF"], throne_position)
-    shapes = _leg_obstacles(kit)
+    shapes = leg_obstacles(kit)
     if not shapes:
         return base
-    judge = _LegJudge(skel, shapes)
+    judge = LegJudge(skel, shapes)
     legs = {"r": feet["RF"], "l": feet["LF"]}
     if min(judge.clearance(base).values()) >= 0.0:
         return base
@@ -107,14 +107,14 @@ def _below(skel: Skeleton, j: int, name: str) -> bool:
     return False
 
 
-def _leg_obstacles(kit: Kit):
+def leg_obstacles(kit: Kit):
     from drumtutor.core.motion.collide import kit_shapes
 
     # The legs sit on the throne and rest on their pedals by design.
     return [s for s in kit_shapes(kit) if s.role not in ("throne", "pedal")]
 
 
-class _LegJudge:
+class LegJudge:
     """Least distance (m; negative inside) of each leg's thigh and calf to the kit."""
 
     def __init__(self, skel: Skeleton, shapes) -> None:
@@ -126,14 +126,25 @@ class _LegJudge:
         self.side = np.array([{"RH": "r", "LH": "l"}[legs[i].side]
                               for i, _ in self.model.pairs])
 
-    def clearance(self, sp: SeatedPose) -> dict[str, float]:
+    def _penetrations(self, sp: SeatedPose) -> np.ndarray:
         self.rig.root = sp.root
         pressed = sp.angles.copy()
         for side in ("l", "r"):
             pressed[self.rig.skel.index(f"{side}_ankle"), 0] += PRESS
-        pen = self.model.penetrations(np.stack([sp.angles, pressed])).max(axis=0)
+        return self.model.penetrations(np.stack([sp.angles, pressed])).max(axis=0)
+
+    def clearance(self, sp: SeatedPose) -> dict[str, float]:
+        pen = self._penetrations(sp)
         return {s: float(-pen[self.side == s].max()) if np.any(self.side == s) else math.inf
                 for s in ("r", "l")}
+
+    def deepest(self, sp: SeatedPose) -> tuple[float, str]:
+        """(depth in m, positive inside; the pair's name) of the legs' deepest collision."""
+        pen = self._penetrations(sp)
+        if not len(pen):
+            return 0.0, ""
+        i = int(np.argmax(pen))
+        return float(pen[i]), self.model.pair_names[i]
 
 
 def _turn_foot(skel: Skeleton, sp: SeatedPose, side: str, turn: float,
