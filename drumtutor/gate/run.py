@@ -170,8 +170,10 @@ def aggregate(results: list[dict]) -> dict:
 
 
 def worst(results: list[dict]) -> list[dict]:
-    """The worst strokes: for each rule the WORST_PER_RULE strokes furthest past its bound
-    (each case once), then the cases with the most unclean strokes, up to WORST_CASES."""
+    """The worst strokes: for each rule breached, the stroke furthest past its bound and,
+    while fewer than WORST_CASES are picked, the next (up to WORST_PER_RULE; each case
+    once); then the cases with the most unclean strokes up to WORST_CASES; then every case
+    that failed to build."""
     picked: dict[str, dict] = {}
     for rule in RULES:
         sign = RULE_FIGURE[rule][1]
