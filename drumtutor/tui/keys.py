@@ -18,8 +18,8 @@ class KeysInOrder:
     next, in the order they were typed, however many came in one read.
 
     A key runs at once when none is waiting (no extra latency for a key typed alone).
-    The next one waits its turn through the app's queue, behind what the key set going
-    there (a focus moved to another widget, a prompt's answer); after a key that opened
+    The next one waits its turn through the app's queue, behind what the key sent there
+    (a focus moved to another widget, a prompt's answer); after a key that opened
     a screen (a prompt, a question) it waits until that screen is mounted and has given
     a widget the focus, which Textual does through the app's queue too: the characters
     typed behind ``t`` go into the tempo prompt that ``t`` opened, not to the grid.
@@ -54,8 +54,9 @@ class KeysInOrder:
             return  # _focus_changed or _after_refresh runs it when the screen is ready
         event = self.pending.popleft()
         await textual_hooks.dispatch_key(self.app, event)
-        if self.pending:
-            self._schedule()
+        # The next key, even one already read and queued, waits behind what this one
+        # sent to the app's queue (a focus moved: F2's tree gets the j behind it).
+        self._schedule()
 
     def _settled(self) -> bool:
         screen = self.app.screen

@@ -17,7 +17,6 @@ from dataclasses import replace
 from typing import ClassVar
 
 from rich.text import Text
-from textual._styles_cache import StylesCache
 from textual.binding import Binding
 from textual.geometry import Region
 from textual.strip import Strip
@@ -182,9 +181,6 @@ class SongGrid(Widget, can_focus=True):
         self._shown_playhead_x: int | None = None  # where the last paint laid it
         self._strips_key: tuple | None = None
         self._strip_cache: dict[tuple, list[Strip]] = {}
-        self._playhead_only = False
-        self._keep_rendered = False  # inside repaint(): the rendered lines stay for now
-        self._rendered_kept = False  # a repaint is pending whose changed lines are not known
         self._layout_key: tuple | None = None
 
     # ---- state kept valid across edits -----------------------------------------------
@@ -798,8 +794,10 @@ class SongGrid(Widget, can_focus=True):
     # The picture is ``drumtutor/tui/grid_render.py``'s lines of styled runs. Each line becomes
     # strips through Textual's own conversion (so the picture is exactly Textual's), once:
     # the strips are cached by the line's runs. A repaint of the grid compares the new
-    # lines with those on screen and repaints only the cells that differ, and the
-    # playhead is laid over the cached strips of one column (``render_line``).
+    # lines with those drawn before and refreshes only the cells that differ, through
+    # Textual's public ``refresh(*regions)`` as its DataTable does (Textual then renders
+    # again only those lines); the playhead is laid over the cached strips of one column
+    # (``render_line``).
     def get_content_height(self, container, viewport, width: int) -> int:
         return len(self.hids()) + 7
 
@@ -856,8 +854,8 @@ class SongGrid(Widget, can_focus=True):
         width, height = self.size
         if self.text_selection is not None:
             # A mouse selection spans lines: Textual's conversion of the whole text.
-            self._render_content()
-            strips = list(self._render_cache.lines)
+            strips = Visual.to_strips(self, visualize(self, self.render()), width, height,
+                                      self.visual_style)
             rows = list(range(len(grid.lines)))
         else:
             strips, rows = [], []
@@ -869,26 +867,10 @@ class SongGrid(Widget, can_focus=True):
         self._cell_rows = {rows[i] for i in grid.cell_lines if i < len(rows)}
         return strips
 
-    def _exchange_repaint_regions(self):
-        """Textual asks (once a frame, before painting) what to repaint: a repaint of the
-        whole grid becomes the spans of cells that changed since it was last painted."""
-        regions = super()._exchange_repaint_regions()
-        kept, self._rendered_kept = self._rendered_kept, False
-        keep = self._changed_regions(regions)
-        if kept:  # repaint() left Textual's rendered lines: throw away the changed ones
-            if keep is None:
-                self._styles_cache.clear()
-            else:
-                self._styles_cache.set_dirty(*keep)
-        return regions if keep is None else keep
-
-    def _changed_regions(self, regions) -> list[Region] | None:
-        """``regions`` with a repaint of the whole grid replaced by the cells that changed
-        since the last paint; None where all of it must be painted again."""
-        whole = self.outer_size.region
-        drawn, drawn_key = self._grid, self._strips_key
-        if whole not in regions:
-            return list(regions)
+    def _changed_regions(self, drawn: GridLines | None) -> list[Region] | None:
+        """The cells (content regions) that differ between the lines ``drawn`` before and
+        the lines now; None where all of the grid must be painted again."""
+        drawn_key = self._strips_key
         if drawn is None or drawn_key is None:
             return None
         if drawn_key[1:] != (self.size, self.visual_style, None):
@@ -898,13 +880,12 @@ class SongGrid(Widget, can_focus=True):
         if (len(new.lines) != len(drawn.lines) or len(new.lines) > self.size.height
                 or max(new.widths + drawn.widths) > width):
             return None  # lines come or go or wrap: all of it
-        keep = [r for r in regions if r != whole]
-        dx, dy = self.content_offset
+        changed = []
         for y, (old, line) in enumerate(zip(drawn.lines, new.lines)):
             span = grid_render.changed_span(old, line)
             if span is not None:
                 x0, x1 = span
-                keep.append(Region(x0 + dx, y + dy, x1 - x0, 1))
+                changed.append(Region(x0, y, x1 - x0, 1))
         # The playhead is laid over the strips, not drawn in the lines: when it moved since
         # it was painted (into the next block, say), the column it was painted on and the
         # one it is on now are repainted too, or the old one stays lit where the blocks do
@@ -914,8 +895,8 @@ class SongGrid(Widget, can_focus=True):
         if cells and shown != now:
             top, bottom = cells[0][0], cells[-1][0]
             for x in {shown, now} - {None}:
-                keep.append(Region(x + dx, top + dy, 1, bottom - top + 1))
-        return keep
+                changed.append(Region(x, top, 1, bottom - top + 1))
+        return changed
 
     # ---- the playhead, drawn over the cached lines ---------------------------------------
     def set_play_at(self, at: tuple[int, int] | None) -> None:
@@ -932,11 +913,7 @@ class SongGrid(Widget, can_focus=True):
             return
         regions = [r for r in (self._playhead_region(old), self._playhead_region(at)) if r]
         if regions:
-            self._playhead_only = True
-            try:
-                self.refresh(*regions)
-            finally:
-                self._playhead_only = False
+            super().refresh(*regions)  # the lines stay as drawn: only the playhead moved
 
     def _playhead_x(self, at: tuple[int, int] | None) -> int | None:
         grid = self._grid
@@ -955,36 +932,33 @@ class SongGrid(Widget, can_focus=True):
         return Region(x, top, 1, bottom - top + 1)
 
     def repaint(self, layout: bool = False) -> None:
-        """Repaint after a change to what the grid shows. Textual's ``refresh()`` throws
-        away every line it has rendered, so a key that changed three cells rendered all
-        of the grid's lines again (~8 ms a key); here the rendered lines are kept until
-        the paint, which compares the new lines with those on screen and renders again
-        only the lines that differ (``_exchange_repaint_regions``)."""
-        self._keep_rendered = True
-        try:
-            self.refresh(layout=layout)
-        finally:
-            self._keep_rendered = False
+        """Repaint after a change to what the grid shows: the lines are drawn again now
+        and only the cells that differ from those drawn before are refreshed (a key that
+        changed three cells renders one or two lines again, not the grid's ~20: Textual's
+        whole-widget ``refresh()`` cost ~8 ms a key)."""
+        drawn = self._grid
+        self._stale = True
+        regions = self._changed_regions(drawn)
+        if regions is None:
+            super().refresh(layout=layout)
+        elif regions:
+            super().refresh(*regions, layout=layout)
+        elif layout:
+            # Nothing to paint; should the layout give the grid another size, Textual
+            # repaints all of it then.
+            super().refresh(repaint=False, layout=True)
 
-    def _set_dirty(self, *regions: Region) -> None:
-        # Any repaint but the playhead's own draws the lines again on the next paint.
-        if not (regions and self._playhead_only):
+    def refresh(self, *regions: Region, repaint: bool = True, layout: bool = False,
+                recompose: bool = False) -> SongGrid:
+        """Textual's refresh; a refresh of the whole grid (Textual's own, after a resize
+        or a change of focus, say) draws the lines again too."""
+        if not regions:
             self._stale = True
-        if regions or not self._keep_rendered:
-            super()._set_dirty(*regions)
-            return
-        # Textual's bookkeeping for the whole widget, with a stand-in for the rendered
-        # lines it would clear: _exchange_repaint_regions says which of them to drop.
-        self._rendered_kept = True
-        rendered, self._styles_cache = self._styles_cache, StylesCache()
-        try:
-            super()._set_dirty()
-        finally:
-            self._styles_cache = rendered
+        return super().refresh(*regions, repaint=repaint, layout=layout,
+                               recompose=recompose)
 
     def render_line(self, y: int) -> Strip:
         strips = self._strips_now()
-        self._dirty_regions.clear()
         try:
             line = strips[y]
         except IndexError:

@@ -29,7 +29,15 @@ Textual's public API does not give these three things, each measured worth its k
     touches, so a one-cell change at column 40 re-sends the 39 cells before it (over SSH,
     each key's bytes). ``ChopsUpdate.render_segments`` (private ``textual._compositor``)
     is replaced by one that crops each piece to the dirty span on both sides and merges
-    runs of equal style (one colour code a run, not a cell). The screen is the same.
+    runs of equal style (one colour code a run, not a cell). The screen is the same; the
+    bytes of a key's update are 11 % fewer on average, 30-60 % for a cursor or velocity
+    key (rock demo, 120x40: 1888 -> 1678 B a key; a cursor move 395 -> 152 B).
+
+(The song grid's repaint of the cells a key changed used private hooks too: a swapped
+``_styles_cache``, ``_dirty_regions`` cleared, ``_set_dirty`` and
+``_exchange_repaint_regions`` overridden. It now uses the public ``refresh(*regions)``, as
+Textual's DataTable does: the UI thread's time for a key and its paint measured the same,
+4.0 ms median headless, so no hook is kept for it.)
 
 Only a Textual in ``COMPATIBLE`` (the range ``pyproject.toml`` pins, ``textual~=8.2``)
 gets them; any other version keeps Textual's public behaviour and the app says so in one
@@ -130,6 +138,8 @@ async def dispatch_key(app: App, event: events.Key | events.Paste) -> None:
     stops the key there); then the other bindings, from the focused widget up, and the
     app's ``key_`` methods. Textual does the second and third step in each widget's
     queue in turn, later, while the next key is already being handled."""
+    # As Textual's App.on_event, but for its clearing of a shown tooltip (private, and
+    # drumtutor shows none).
     app.app_focus = True
     screen = app.screen
     if isinstance(event, events.Key):

@@ -179,7 +179,6 @@ def first_save(app: PtyApp, path: Path) -> int:
     return mtime(path)
 
 
-@pytest.mark.slow
 def test_cursor_keys_then_f5_in_one_write_play_from_where_they_led(tmp_path, pty_app):
     song_path = tmp_path / "burst.toml"
     app = pty_app(song_path)
@@ -203,7 +202,6 @@ def test_cursor_keys_then_f5_in_one_write_play_from_where_they_led(tmp_path, pty
     assert {(h, s) for h, s in second} == {(hid, 5), (kit_row(1), 0)}
 
 
-@pytest.mark.slow
 def test_text_with_backspaces_in_one_write_reaches_the_prompt_in_order(tmp_path, pty_app):
     song_path = tmp_path / "tempo.toml"
     app = pty_app(song_path)
@@ -222,7 +220,6 @@ def test_text_with_backspaces_in_one_write_reaches_the_prompt_in_order(tmp_path,
     assert song.tempo == 72
 
 
-@pytest.mark.slow
 def test_fifty_keys_in_one_write_leave_the_grid_as_typed(tmp_path, pty_app):
     song_path = tmp_path / "fifty.toml"
     app = pty_app(song_path)
@@ -334,7 +331,41 @@ async def test_pilot_f5_after_cursor_keys_plays_from_where_they_led(rock):
 def key_event(key: str):
     from textual import events
 
-    char = {"space": " ", "backspace": "\x7f", "enter": "\r"}.get(key)
+    char = {"space": " ", "backspace": "\x7f", "enter": "\r", "ctrl+s": "\x13"}.get(key)
     if len(key) == 1:
         char = key
     return events.Key(key, char)
+
+
+async def test_pilot_a_save_typed_after_a_strike_saves_the_strike(song_file):
+    from drumtutor.core.edit.loading import open_song_or_kit as load
+
+    kit, song, _ = load(song_file)
+    app = make_app(kit, song, song_path=song_file)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.pause()
+        before = dict(app.doc.song.blocks[0].notes)
+        # ctrl+s is a priority binding: Textual ran it before the Space queued ahead of it.
+        for key in ("right", "right", "space", "ctrl+s"):
+            app.post_message(key_event(key))
+        await wait_until(pilot, lambda: not app.doc.dirty and
+                         app.doc.song.blocks[0].notes != before)
+        _, on_disk, _ = load(song_file)
+        assert on_disk.blocks[0].notes == app.doc.song.blocks[0].notes
+        assert set(on_disk.blocks[0].notes) ^ set(before) <= {(app.grid.cursor_hid(), 2)}
+
+
+async def test_pilot_keys_after_f2_go_to_the_kit_tree(rock):
+    from drumtutor.tui.kit_editor import KitTree
+
+    kit, song = rock
+    app = make_app(kit, song)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.pause()
+        tree = app.query_one(KitTree)
+        line = tree.cursor_line
+        # F2 gives the tree the focus through the app's queue; j behind it is the tree's.
+        for key in ("f2", "j", "j"):
+            app.post_message(key_event(key))
+        await wait_until(pilot, lambda: tree.cursor_line == line + 2)
+        assert app.grid.row == 0 and app.mode == "kit"
