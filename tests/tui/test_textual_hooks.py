@@ -298,3 +298,29 @@ def test_a_small_change_reaches_the_terminal_as_a_chops_update_rendered_by_the_h
     out = chops[-1].render_segments(Console(force_terminal=True, color_system="truecolor",
                                             width=80))
     assert "1" in out and installed.partial_updates
+
+
+def test_an_app_on_a_textual_outside_the_range_says_so_and_keys_still_work(
+        monkeypatch, rock):
+    """The fallback: nothing hooked (a fresh state, as in a new process), one line in
+    the status at start, keys through Textual's own path."""
+    import textual
+
+    from tests.tui.conftest import make_app
+
+    monkeypatch.setattr(textual_hooks, "installed", textual_hooks._State())
+    monkeypatch.setattr(textual, "__version__", "9.0.0")
+    app = make_app(*rock)
+
+    async def go():
+        async with app.run_test(size=(120, 40)) as pilot:
+            await pilot.pause()
+            status = app.message
+            await pilot.press("l", "l")
+            await pilot.pause()
+            return status, app.grid.step
+
+    status, step = asyncio.run(go())
+    assert "Textual 9.0.0 is outside textual~=8.2" in status
+    assert step == 2
+    assert not textual_hooks.installed.keys_in_order
