@@ -88,6 +88,8 @@ def _fill_shared_cache(config, n_tests: int) -> None:
         return
     state["done"] = True
     mode, folder = state["mode"], state["folder"]
+    if config.option.collectonly:
+        return  # nothing runs
     if mode == "off" or (mode == "auto" and n_tests < SHARED_CACHE_MIN_TESTS):
         state["note"] = f"not built ({mode}, {n_tests} tests): every test derives its own"
         return

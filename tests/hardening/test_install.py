@@ -13,6 +13,8 @@ import sysconfig
 import zipfile
 from pathlib import Path
 
+import pytest
+
 from .conftest import ROOT
 
 
@@ -23,6 +25,9 @@ def _run(cmd, cwd, env=None, timeout=300):
     return p.stdout
 
 
+# Slow (a wheel built, the kernels compiled, a virtual environment made: ~20 s quiet,
+# ~50 s on a loaded 2-core machine): `make slow-test`, the second step of .ci/run.
+@pytest.mark.slow
 def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     dist = tmp_path / "dist"
     _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",

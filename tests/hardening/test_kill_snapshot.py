@@ -8,9 +8,14 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from .conftest import ROOT
 
 
+# Slow (30 snapshot processes started and killed: ~80 s on a loaded 2-core machine, the
+# longest of `make test` after the wheel): `make slow-test`, the second step of .ci/run.
+@pytest.mark.slow
 def test_a_killed_snapshot_leaves_the_old_png_or_the_new_one():
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "kill_during_save.py"),
                         "--writer", "snapshot", "--trials", "30", "--seed", "25"],
