@@ -145,11 +145,11 @@ def pty_app(tmp_path):
         app.close()
 
 
-def saved(path: Path, after: float | None, timeout: float = SAVE_S):
+def saved(path: Path, after: tuple[int, int] | None, timeout: float = SAVE_S):
     """The song as saved at ``path`` once it was written (again, if ``after`` is the
-    modification time it had), read back through the project's loader."""
+    ``stamp`` it had), read back through the project's loader."""
     deadline = time.monotonic() + timeout
-    while not path.exists() or (after is not None and path.stat().st_mtime_ns == after):
+    while not path.exists() or (after is not None and stamp(path) == after):
         if time.monotonic() > deadline:
             raise AssertionError(f"{path} was not saved within {timeout:g} s")
         time.sleep(0.05)
@@ -157,26 +157,32 @@ def saved(path: Path, after: float | None, timeout: float = SAVE_S):
     return song
 
 
-def mtime(path: Path) -> int:
-    return path.stat().st_mtime_ns
+def stamp(path: Path) -> tuple[int, int]:
+    """A save replaces the file (a new one renamed over it): a new inode, a new time."""
+    st = path.stat()
+    return st.st_ino, st.st_mtime_ns
 
 
 def notes_of(song, block: int = 0) -> dict[tuple[str, int], int]:
     return {(h, s): n.velocity for (h, s), n in song.blocks[block].notes.items()}
 
 
-def kit_row(i: int) -> str:
-    """The hitpoint of the grid's row ``i`` on the default kit (a new song's)."""
+def kit_rows() -> list[str]:
+    """The hitpoints of the grid's rows on the default kit (a new song's)."""
     kit, _, _ = open_song_or_kit(ROOT / "kits" / "default.toml")
-    return kit.hitpoint_ids()[i]
+    return kit.hitpoint_ids()
 
 
-def first_save(app: PtyApp, path: Path) -> int:
-    """ctrl+s on the new song: the file exists from now on; its modification time tells
-    the next save from it."""
+def kit_row(i: int) -> str:
+    return kit_rows()[i]
+
+
+def first_save(app: PtyApp, path: Path) -> tuple[int, int]:
+    """ctrl+s on the new song: the file exists from now on; its stamp tells the next
+    save from it."""
     app.write(CTRL_S)
     saved(path, None)
-    return mtime(path)
+    return stamp(path)
 
 
 def test_cursor_keys_then_f5_in_one_write_play_from_where_they_led(tmp_path, pty_app):
@@ -191,7 +197,7 @@ def test_cursor_keys_then_f5_in_one_write_play_from_where_they_led(tmp_path, pty
     app.write(F5 + " " + CTRL_S)
     song = saved(song_path, before)
     assert notes_of(song) == {(hid, 5): 100}
-    before = mtime(song_path)
+    before = stamp(song_path)
 
     # Further on, then Home and F5 in one write: playing starts at the first step.
     app.write(RIGHT * 9 + DOWN)
@@ -211,7 +217,7 @@ def test_text_with_backspaces_in_one_write_reaches_the_prompt_in_order(tmp_path,
     app.write("t95" + BACKSPACE + "0" + ENTER + CTRL_S)
     song = saved(song_path, before)
     assert song.tempo == 90
-    before = mtime(song_path)
+    before = stamp(song_path)
     # The prompt again, then in a write of its own (the case the issue saw lost): Home
     # and End (the selection gone), two backspaces ("90" -> ""), 7 2 and Enter -> 72.
     app.write("t")
@@ -223,7 +229,7 @@ def test_text_with_backspaces_in_one_write_reaches_the_prompt_in_order(tmp_path,
 def test_fifty_keys_in_one_write_leave_the_grid_as_typed(tmp_path, pty_app):
     song_path = tmp_path / "fifty.toml"
     app = pty_app(song_path)
-    hid0, hid1 = kit_row(0), kit_row(1)
+    rows = kit_rows()
     before = first_save(app, song_path)
     # 50 keys: velocity presets, strikes, moves, a strike struck again (20 softer), a
     # delete, a row down and back; then ctrl+s.
@@ -234,9 +240,8 @@ def test_fifty_keys_in_one_write_leave_the_grid_as_typed(tmp_path, pty_app):
     assert n == 50
     app.write(keys + CTRL_S)
     song = saved(song_path, before)
-    expect = model_of(keys)
-    assert notes_of(song) == {(hid0 if r == 0 else hid1, s): v
-                              for (r, s), v in expect.items()}
+    expect = model_of(keys, rows=len(rows))
+    assert notes_of(song) == {(rows[r], s): v for (r, s), v in expect.items()}
 
 
 def count_keys(keys: str) -> int:
@@ -258,8 +263,8 @@ def split_keys(keys: str) -> list[str]:
     return out
 
 
-def model_of(keys: str, length: int = 32) -> dict[tuple[int, int], int]:
-    """What the grid must hold after ``keys``, worked out apart from the app (row 0 or 1,
+def model_of(keys: str, rows: int, length: int = 32) -> dict[tuple[int, int], int]:
+    """What the grid must hold after ``keys``, worked out apart from the app: (row,
     step) -> velocity: Space strikes at the velocity (again: 20 softer, then deleted at
     the floor), x deletes, digits set the velocity, the cursor keys move."""
     presets = {"1": 25, "2": 50, "3": 75, "4": 100, "5": 127}
@@ -285,7 +290,7 @@ def model_of(keys: str, length: int = 32) -> dict[tuple[int, int], int]:
         elif k == "h":
             step = max(step - 1, 0)
         elif k in (DOWN, "j"):
-            row = min(row + 1, 1)
+            row = min(row + 1, rows - 1)
         elif k == "k":
             row = max(row - 1, 0)
         elif k == HOME:
