@@ -332,3 +332,19 @@ def test_a_hundred_thousand_tempo_changes_import_in_linear_time(default_kit, tmp
     under.write_bytes(tempo_track(19_000))
     _, report = midi.read(under, default_kit)
     assert report.placed == 2000
+
+
+@pytest.mark.parametrize("title", ["Groove \u202e reversed", "Drum \U0001f941 song", "Caf\u00e9"])
+def test_a_title_beyond_latin_1_exports_and_reads_back(default_kit, tmp_path, title):
+    """MIDI text is Latin-1: a title beyond it (bidi controls, emoji) ended export-midi in
+    an UnicodeEncodeError; what Latin-1 holds is kept, the rest written as "?"."""
+    song = Song(title=title, tempo=100.0,
+                blocks=[Block(length=32, notes={("snare/head", 8): Note(100)})])
+    path = tmp_path / "t.toml"
+    save_song(song, path, default_kit)
+    out = tmp_path / "t.mid"
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "export-midi", str(path), "-o",
+                        str(out)], cwd=ROOT, capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    back, _ = midi.read(out, default_kit)
+    assert back.title == title.encode("latin-1", "replace").decode("latin-1")

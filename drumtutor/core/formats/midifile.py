@@ -180,7 +180,11 @@ def write(path: str | Path, notes: list[OutNote], bpm: float, meter: tuple[int, 
     timed = sorted(((round(n.beats * tpb), n) for n in notes), key=lambda x: (x[0], x[1].pitch))
     msgs: list[tuple[int, int, object]] = []  # (tick, order, message)
     num, den = meter
-    msgs.append((0, 0, mido.MetaMessage("track_name", name=title)))
+    # MIDI's text events are Latin-1 (as mido writes them): a title beyond it (a bidi
+    # control, an emoji) ended the export in a UnicodeEncodeError; it keeps what Latin-1
+    # can say, with "?" for the rest.
+    name = title.encode("latin-1", "replace").decode("latin-1")
+    msgs.append((0, 0, mido.MetaMessage("track_name", name=name)))
     msgs.append((0, 0, mido.MetaMessage("text", text=MARKER)))
     msgs.append((0, 0, mido.MetaMessage("set_tempo", tempo=round(60e6 / bpm))))
     msgs.append((0, 0, mido.MetaMessage("time_signature", numerator=num, denominator=den,
