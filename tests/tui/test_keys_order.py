@@ -43,6 +43,7 @@ ENTER = "\r"
 BACKSPACE = "\x7f"
 CTRL_S = "\x13"
 CTRL_Q = "\x11"
+PASTE_START, PASTE_END = "\x1b[200~", "\x1b[201~"
 
 STARTUP_S = 120.0  # a first start may compile kernels on a loaded machine: generous
 SAVE_S = 60.0
@@ -224,6 +225,12 @@ def test_text_with_backspaces_in_one_write_reaches_the_prompt_in_order(tmp_path,
     app.write(HOME + END + BACKSPACE + BACKSPACE + "72" + ENTER + CTRL_S)
     song = saved(song_path, before)
     assert song.tempo == 72
+    before = stamp(song_path)
+    # A paste (bracketed, as terminals send one) takes its turn among the keys: it
+    # replaces the selected value of the prompt t opened, a backspace after it counts.
+    app.write("t" + PASTE_START + "856" + PASTE_END + BACKSPACE + ENTER + CTRL_S)
+    song = saved(song_path, before)
+    assert song.tempo == 85
 
 
 def test_fifty_keys_in_one_write_leave_the_grid_as_typed(tmp_path, pty_app):

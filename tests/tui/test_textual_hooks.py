@@ -30,6 +30,17 @@ from drumtutor.tui.textual_hooks import (
     version_tuple,
 )
 
+
+async def until(pilot, cond, timeout: float = 20.0) -> None:
+    """Let the app run until ``cond()`` holds; the bound is generous, never a wait."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while not cond():
+        assert time.monotonic() < deadline, "timed out waiting for the app"
+        await pilot.pause(0.01)
+
+
 # ---- the gate -------------------------------------------------------------------------
 
 
@@ -250,10 +261,9 @@ def test_screens_paint_through_the_paced_timer_and_textual_still_resumes_it():
             assert timer in screen._timers
             before = _Count.ticks
             await pilot.press("x", "x")
-            await pilot.pause(0.1)
-            assert _Count.ticks > before  # Textual resumed it, it called the update
+            await until(pilot, lambda: _Count.ticks > before and not screen._dirty_widgets)
+            # Textual resumed the paced timer, and it called the update that painted.
             assert str(screen.query_one("#n", Static).render()) == "2"
-            assert not screen._dirty_widgets
 
     asyncio.run(go())
 
@@ -289,7 +299,8 @@ def test_a_small_change_reaches_the_terminal_as_a_chops_update_rendered_by_the_h
             await pilot.pause()
             shown.clear()
             await pilot.press("x")
-            await pilot.pause(0.1)
+            await until(pilot, lambda: any(isinstance(r, _compositor.ChopsUpdate)
+                                           for r in shown))
 
     asyncio.run(go())
     chops = [r for r in shown if isinstance(r, _compositor.ChopsUpdate)]
