@@ -41,13 +41,16 @@ _BUILD_JOBS = 2
 # One process per group of songs: it derives each on its own kit at its own tempo, with
 # the arguments the app, the motion worker and the CLI's check-motion/snapshot use (no
 # planner, the whole song, the default drummer), so their keys are the ones they look up.
+# Its last line is the program's fingerprint the entries are keyed by.
 _BUILD = """
-import os, sys
+import sys
+from drumtutor.core.base import diskcache
 from drumtutor.core.motion import cached
 from drumtutor.core.song.files import load_song
 for path in sys.argv[1:]:
     song, kit = load_song(path)
     cached.performance(kit, song)
+print(diskcache.fingerprint())
 """
 
 
@@ -106,7 +109,9 @@ def _fill_shared_cache(config, n_tests: int) -> None:
     if failed:
         _lock(folder)
         raise pytest.UsageError("could not build the shared performance cache:\n" + failed[0])
-    (folder / _READY).write_text("the demo songs' performances, read-only for this session\n")
+    fingerprint = outs[0][1].decode().split()[-1]
+    state["fingerprint"] = fingerprint
+    (folder / _READY).write_text(fingerprint + "\n")
     entries = sum(1 for _ in folder.rglob("*.bin"))
     if _lock(folder):
         state["note"] = f"{entries} entries in {folder}, read-only"
@@ -128,6 +133,14 @@ def pytest_terminal_summary(terminalreporter, config):
     state = getattr(config, "_drumtutor_cache", None)
     if state is not None and "note" in state:
         terminalreporter.write_line(f"shared performance cache: {state['note']}")
+    if state is not None and "fingerprint" in state:
+        from drumtutor.core.base import diskcache
+
+        diskcache._FINGERPRINT = None  # this process's, if any, is from before the run
+        if diskcache.fingerprint() != state["fingerprint"]:
+            terminalreporter.write_line(
+                "shared performance cache: drumtutor/core changed during the run, so the "
+                "processes started after the change derived their own performances")
 
 
 def _sweep_stale() -> None:
@@ -197,6 +210,12 @@ def _remove(folder: Path) -> None:
 
 
 _SHARED_READY: bool | None = None
+
+
+def shared_cache_fingerprint() -> str | None:
+    """The program's fingerprint (diskcache.fingerprint) the shared cache was built with."""
+    folder = _shared_cache()
+    return (Path(folder) / _READY).read_text().strip() if folder else None
 
 
 def _shared_cache() -> str | None:

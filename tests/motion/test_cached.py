@@ -22,6 +22,10 @@ from drumtutor.core.song.files import load_song
 ROOT = Path(__file__).resolve().parents[2]
 SONG = ROOT / "songs" / "tom-fill.toml"
 
+# The cache under test is each test's own, empty at its start: never the session's shared,
+# read-only one (tests/conftest.py).
+pytestmark = pytest.mark.own_cache
+
 
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
