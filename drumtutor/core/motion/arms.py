@@ -24,7 +24,14 @@ import numpy as np
 
 from drumtutor.core.base.vec3 import cross
 from drumtutor.core.kit.model import Kit
-from drumtutor.core.motion.rig import SHOULDER_TO_TIP_CONTACT, SIDE_PREFIX, DrummerRig
+from drumtutor.core.motion.rig import (
+    RIMSHOT_TIP_TO_CONTACT,
+    SHOULDER_TO_TIP_CONTACT,
+    SIDE_PREFIX,
+    DrummerRig,
+    rim_error,
+    tip_to_contact,
+)
 from drumtutor.core.timeline.strokes import Stroke
 
 TIP_ANGLE = (8.0, 28.0)  # degrees between stick and head for tip strokes (SPEC: 5..30)
@@ -32,6 +39,9 @@ TIP_ANGLE = (8.0, 28.0)  # degrees between stick and head for tip strokes (SPEC:
 # the edge with the tip past it, outside the cymbal; on a drum's rim it is a rimshot, the
 # shaft on the rim and the tip on the head at once.
 SHOULDER_ANGLE = (8.0, 24.0)
+# A rimshot's stick lies nearly flat: the rim stands about a centimetre over the head, and
+# the tip is on the head RIMSHOT_TIP_TO_CONTACT inside it.
+RIMSHOT_ANGLE = (3.0, 20.0)
 AZIMUTHS = (0.0, -20.0, 20.0, -40.0, 40.0, -60.0, 60.0)  # degrees around the reach line
 EDGE_TURNS = (0.0, 15.0, 30.0, 45.0, 60.0)  # cymbal edge: from the tangent toward outward
 HAND_CLEAR = 0.06  # m: the wrist this far above the struck surface (or more) costs nothing
@@ -154,14 +164,23 @@ class ArmPlanner:
         radial -= n * float(radial @ n)
         radial /= max(np.linalg.norm(radial), 1e-9)
         if what == "drum":
-            # Rimshot: the stick across the rim toward the centre, the tip on the head.
+            # Rimshot: the stick across the rim toward the centre, the tip on the head. The
+            # shaft crosses the rim where the hand comes from (the hitpoint marks one place
+            # on the rim: on the default kit, right of the middle, where the left hand
+            # reached across its own belly for it), so the rim point turns round the drum
+            # toward this hand's shoulder, and a little either way.
             rim_h = float((p - centre) @ n)
-            el = math.degrees(math.asin(min(0.5, max(rim_h, 0.004) / SHOULDER_TO_TIP_CONTACT)))
-            for az in (0.0, -15.0, 15.0, -30.0, 30.0):
-                a = _rotate(-radial, n, math.radians(az * own_sign))
-                th = math.radians(el)
-                d = math.cos(th) * a - math.sin(th) * n
-                yield d, p + d * SHOULDER_TO_TIP_CONTACT, el, 0.01 * abs(az)
+            r_rim = float(np.linalg.norm((p - centre) - n * rim_h))
+            toward = self.shoulder(side) - centre
+            toward -= n * float(toward @ n)
+            toward /= max(np.linalg.norm(toward), 1e-9)
+            el = math.degrees(math.asin(min(0.5, max(rim_h, 0.004) / RIMSHOT_TIP_TO_CONTACT)))
+            th = math.radians(el)
+            for turn in (0.0, -15.0, 15.0, -30.0, 30.0, -45.0, 45.0):
+                radial_t = _rotate(toward, n, math.radians(turn * own_sign))
+                rim = centre + radial_t * r_rim + n * rim_h
+                d = math.cos(th) * -radial_t - math.sin(th) * n
+                yield d, rim + d * RIMSHOT_TIP_TO_CONTACT, el, 0.005 * abs(turn)
             return
         # Cymbal edge: the shaft meets the edge with the stick running from the tangent to
         # straight out, the tip beyond the edge; the hand is where it is for the bow.
@@ -205,10 +224,14 @@ class ArmPlanner:
             return self._impact[key]
         p, n = self.points[hid], self.normals[hid]
         shoulder_stroke = self.kinds[hid] == "shoulder"
+        contact = tip_to_contact(self.kinds[hid], self.refs[hid].part.role)
+        rimshot = shoulder_stroke and contact == RIMSHOT_TIP_TO_CONTACT
+        rim_centre = self._edge(hid)[1] if rimshot else None
         pre = SIDE_PREFIX[side]
         sk = self.rig.skel
         elbow_j, wrist_j, shoulder_j = (sk.index(f"{pre}_{j}") for j in ("elbow", "wrist", "shoulder"))
-        lo_ok, hi_ok = sorted(SHOULDER_ANGLE if shoulder_stroke else TIP_ANGLE)
+        lo_ok, hi_ok = sorted(TIP_ANGLE if not shoulder_stroke else SHOULDER_ANGLE
+                              if contact == SHOULDER_TO_TIP_CONTACT else RIMSHOT_ANGLE)
         hang = self.rig.elbow_hang(side)
         # Two sticks share a drum (each keeps to its side of it: a V, not an X); a cymbal
         # is one hand's, and that hand plays it from where it is.
@@ -227,15 +250,21 @@ class ArmPlanner:
             pos, _ = self.rig.forward(full)
             butt, tip_now = self.rig.stick(full, side)
             got = stick_angle_deg(tip_now - butt, n)
+            q = p  # where the stick meets the part
             if shoulder_stroke:  # what touches is the shoulder, where the stick ends up
                 d_now = (tip_now - butt) / np.linalg.norm(tip_now - butt)
-                pe = float(np.linalg.norm(tip_now - d_now * SHOULDER_TO_TIP_CONTACT - p))
+                touch = tip_now - d_now * contact
+                if rimshot:  # anywhere along the rim
+                    q = tip - d * contact
+                    pe = rim_error(touch, rim_centre, n, p) + float(np.linalg.norm(touch - q))
+                else:
+                    pe = float(np.linalg.norm(touch - p))
             else:
                 pe = float(np.linalg.norm(tip_now - p))
             outside = max(0.0, lo_ok - 1.0 - got, got - hi_ok - 1.0)  # SPEC: 5..30
             wrist = pos[wrist_j]
-            own = (wrist[0] - p[0]) * (1.0 if side == "LH" else -1.0)
-            above = float((wrist - p) @ n)
+            own = (wrist[0] - q[0]) * (1.0 if side == "LH" else -1.0)
+            above = float((wrist - q) @ n)
             fore = wrist - pos[elbow_j]
             fore /= max(np.linalg.norm(fore), 1e-9)
             flare = (pos[elbow_j][0] - pos[shoulder_j][0]) * (1.0 if side == "LH" else -1.0)
@@ -249,12 +278,12 @@ class ArmPlanner:
             # stroke (and the arm's twist is undefined when straight: poses flip).
             flex = -float(full[elbow_j, 0])
             cost += 10.0 * max(0.0, math.radians(25.0) - flex) + 0.3 * abs(float(full[wrist_j, 1]))
-            found.append((cost, Contact(p, n, d, tip, el), ang, pe, full))
+            found.append((cost, Contact(q, n, d, tip, el), ang, pe, full))
         # Through the body or the kit costs most: the arm and stick of this hand against
         # everything but the other arm (which is elsewhere), the stick's own contact
         # with the struck part allowed.
         deep = self.depth(side, np.stack([f[4] for f in found]), hid,
-                          SHOULDER_TO_TIP_CONTACT if shoulder_stroke else 0.0)
+                          contact)
         # Near counts too: eased paths into and out of the impact swing the hand and stick
         # a little past the pose, so an impact grazing a cymbal above is grazed deeper.
         costs = [f[0] + COLLIDE_WEIGHT * max(0.0, float(x) + COLLIDE_NEAR)

@@ -31,7 +31,12 @@ from drumtutor.core.motion.arms import stick_angle_deg
 from drumtutor.core.motion.collide import ARM_PARTS, LEG_PARTS, CollisionModel, forward_many
 from drumtutor.core.motion.performance import Performance
 from drumtutor.core.motion.planner import unreachable_strokes
-from drumtutor.core.motion.rig import SHOULDER_TO_TIP_CONTACT, SIDE_PREFIX
+from drumtutor.core.motion.rig import (
+    RIMSHOT_TIP_TO_CONTACT,
+    SIDE_PREFIX,
+    rim_error,
+    tip_to_contact,
+)
 
 REACH_TOLERANCE = 0.01  # a stroke whose contact misses by more is unreachable
 LIMIT_EPS = 1e-6
@@ -236,8 +241,13 @@ def _check(perf: Performance, fps: float) -> tuple[list[StrokeCheck], dict]:
             else:
                 butt, tip = perf.rig.stick(at_strokes[i], s.limb)
             d = (tip - butt) / np.linalg.norm(tip - butt)
-            contact = tip - d * SHOULDER_TO_TIP_CONTACT if s.kind == "shoulder" else tip
-            tip_err = float(np.linalg.norm(contact - p))
+            part = perf.kit.hitpoint_ref(s.hitpoint).part
+            reach = tip_to_contact(s.kind, part.role)
+            contact = tip - d * reach
+            if reach == RIMSHOT_TIP_TO_CONTACT:  # a rimshot strikes the rim anywhere along it
+                tip_err = rim_error(contact, m[part.id][:3, 3], n, p)
+            else:
+                tip_err = float(np.linalg.norm(contact - p))
             angle = stick_angle_deg(d, n)
             h = cap.get(f"{SIDE_PREFIX[s.limb]}_hand")
             if h is not None:

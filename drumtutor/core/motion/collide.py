@@ -49,7 +49,7 @@ from drumtutor.core.ik import fk
 from drumtutor.core.kit.model import Kit
 from drumtutor.core.motion import collide_np
 from drumtutor.core.motion.pedals import pedal_shape
-from drumtutor.core.motion.rig import SHOULDER_TO_TIP_CONTACT, DrummerRig
+from drumtutor.core.motion.rig import DrummerRig, tip_to_contact
 
 CAPSULE, CYLINDER = 0, 1
 # The arms' and sticks' radii are those clearance.RADII keeps apart, so a "crossing" means
@@ -457,7 +457,7 @@ class CollisionModel:
         ``contact_part (F, 2)`` int: per frame, the index (into ``kit_parts``) of the part
         the right / left stick is touching by design (-1 none); ``contact_trim (F, 2)``:
         how far back from the tip the stick's contact with it is (0 tip strokes,
-        ``SHOULDER_TO_TIP_CONTACT`` edge strokes). ``contacts`` makes both from strokes.
+        ``tip_to_contact``: edge strokes and rimshots). ``contacts`` makes both from strokes.
         ``ends``: ``endpoints(poses)`` when the caller has them already. ``only``: pair
         indices to measure (then the result is (F, len(only)), in that order)."""
         poses = np.ascontiguousarray(poses, float).reshape(-1, len(self.rig.skel), 3)
@@ -514,6 +514,7 @@ class CollisionModel:
         part = np.full((len(times), 2), -1, np.int32)
         trim = np.zeros((len(times), 2))
         index = {p: i for i, p in enumerate(self.kit_parts)}
+        role = {k.part: k.role for k in self.kit}
         for s in strokes:
             h = {"RH": 0, "LH": 1}.get(s.limb)
             if h is None:
@@ -524,7 +525,7 @@ class CollisionModel:
             lo = np.searchsorted(times, s.time - CONTACT_WINDOW, side="left")
             hi = np.searchsorted(times, s.time + CONTACT_WINDOW, side="right")
             part[lo:hi, h] = index[pid]
-            trim[lo:hi, h] = SHOULDER_TO_TIP_CONTACT if s.kind == "shoulder" else 0.0
+            trim[lo:hi, h] = tip_to_contact(s.kind, role.get(pid, ""))
         return part, trim
 
 

@@ -20,6 +20,34 @@ SIDES = ("RH", "LH")
 SIDE_PREFIX = {"RH": "r", "LH": "l", "RF": "r", "LF": "l"}
 DIRECTION_WEIGHT = 0.3  # impact poses: the stick's angle matters almost as much as the tip
 SHOULDER_TO_TIP_CONTACT = 0.06  # a shoulder stroke touches 6 cm back from the tip
+# A rimshot: the tip on the head well inside the rim, the shaft across the rim. With the
+# cymbal edge's 6 cm the tip landed just inside the near rim, and the hand, a stick's length
+# behind it at rim height, went into the drum's shell and the drummer's belly (115 mm).
+RIMSHOT_TIP_TO_CONTACT = 0.13
+CYMBAL_ROLES = ("hihat", "ride", "crash", "splash", "china")
+
+
+def rim_error(contact: np.ndarray, centre: np.ndarray, normal: np.ndarray,
+              rim_point: np.ndarray) -> float:
+    """How far (m) ``contact`` is from the rim a rimshot may strike anywhere along: the
+    circle through ``rim_point`` around ``centre`` in the plane of ``normal``. The rim's
+    hitpoint marks one place on it; the stick crosses the rim where the hand comes from."""
+    def polar(q):
+        v = np.asarray(q, float) - centre
+        h = float(v @ normal)
+        return float(np.linalg.norm(v - h * normal)), h
+
+    r, h = polar(contact)
+    r0, h0 = polar(rim_point)
+    return math.hypot(r - r0, h - h0)
+
+
+def tip_to_contact(kind: str, role: str) -> float:
+    """How far back from the stick's tip it touches the hitpoint: 0 for a tip stroke, the
+    rim's for a rimshot (a shoulder stroke on a drum), the edge's on a cymbal."""
+    if kind != "shoulder":
+        return 0.0
+    return SHOULDER_TO_TIP_CONTACT if role in CYMBAL_ROLES else RIMSHOT_TIP_TO_CONTACT
 PEDAL_TRAVEL = 0.035  # m: how far a pedal board's front goes down in a stroke
 ARM_BASE = "shoulder"  # the collarbone stays put: free it and the IK shrugs the shoulders
 LEAN = {D.LOWER_SPINE: math.radians(12.0), D.MID_SPINE: math.radians(6.0)}  # forward flexion

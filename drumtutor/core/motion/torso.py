@@ -366,12 +366,12 @@ def scaled(track: TorsoTrack, passages: list[tuple[float, float]],
 
 def _impact_depth(planner, side: str, hid: str) -> float:
     """How deep (m) the impact pose's arm and stick go into the body or the kit."""
-    from drumtutor.core.motion.rig import SHOULDER_TO_TIP_CONTACT
+    from drumtutor.core.motion.rig import tip_to_contact
 
     _, ang, _ = planner.impact(side, hid)
     full = planner.rig.seated.copy()
     full[planner.rig.arms[side].chain.joints] = ang
-    trim = SHOULDER_TO_TIP_CONTACT if planner.kinds[hid] == "shoulder" else 0.0
+    trim = tip_to_contact(planner.kinds[hid], planner.refs[hid].part.role)
     return float(planner.depth(side, full[None], hid, trim)[0])
 
 
