@@ -48,14 +48,25 @@ def describe(path: str) -> tuple[str, list[DrumtutorError]]:
         kl = load_kit_report(path)
         k = kl.kit
         return (f"ok: kit {k.name!r}, {sum(1 for _ in k.parts())} parts, "
-                f"{len(k.hitpoints())} hitpoints"), kl.warnings
+                f"{len(k.hitpoints())} hitpoints"), kl.warnings + _seating(k, path)
     from drumtutor.core.song.files import load_song_report
 
     sl = load_song_report(path)
     s = sl.song
     notes = sum(len(b.notes) for b in s.blocks)
     return (f"ok: song {s.title!r}, {s.meter} at {s.tempo:g} BPM, {len(s.blocks)} blocks, "
-            f"{notes} notes, kit {sl.kit.name!r}{s.block_changes_text()}"), sl.warnings
+            f"{notes} notes, kit {sl.kit.name!r}{s.block_changes_text()}"), (
+                sl.warnings + _seating(sl.kit, path))
+
+
+def _seating(kit, path: str) -> list[DrumtutorError]:
+    """A warning where the default drummer, seated as well as a drummer manages, still has
+    a leg inside the kit: what collides and the smallest change that clears it."""
+    from drumtutor.core.motion.figure import default_figure
+    from drumtutor.core.motion.seat_advice import advise
+
+    advice = advise(kit, default_figure())
+    return [] if advice.clear else [DrumtutorError(advice.line(), path)]
 
 
 def run(args) -> int:

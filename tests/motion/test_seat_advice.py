@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
 
 import pytest
 
 from drumtutor.core.kit import ops
-from drumtutor.core.kit.files import load_kit
+from drumtutor.core.kit.files import load_kit, save_kit
 from drumtutor.core.motion.figure import default_figure
 from drumtutor.core.motion.seat_advice import advise
 from tests.conftest import ROOT
@@ -53,3 +55,19 @@ def test_a_low_snare_names_the_collision_and_remedies_that_clear_it(figure):
     k = _low_snare_kit()
     ops.move_part(k, "snare", "y", int(up.group(1)) / 100)
     assert advise(k, figure).clear
+
+
+def test_check_says_what_collides_and_what_to_change(tmp_path):
+    """`drumtutor check` said ok on such a kit, and nothing told the user."""
+    path = tmp_path / "low.toml"
+    save_kit(_low_snare_kit(), path)
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check", str(path)], cwd=ROOT,
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 0 and "ok: kit" in r.stdout
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"warning: {path}: seated, the legs cannot")
+    assert "snare/shell" in lines[0] and "move the throne" in lines[0]
+    r = subprocess.run([sys.executable, "-m", "drumtutor.cli", "check",
+                        str(ROOT / "kits" / "default.toml")], cwd=ROOT, capture_output=True,
+                       text=True, check=False)
+    assert r.returncode == 0 and r.stderr == ""
