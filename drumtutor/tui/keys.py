@@ -146,7 +146,7 @@ SONG = [
     ("#", "the block's length: steps (1..a bar) or beats, e.g. `2b`"),
     ("t, { / }", ("type the song's tempo (e.g. 72; blocks with a tempo of their own keep it); "
                   "tempo -1 / +1 BPM")),
-    ("M", ("the song's meter: 2/4 3/4 4/4 5/4 7/4 6/8 7/8 9/8 12/8 (blocks with a meter of "
+    ("M", ("the song's meter: 2/4 3/4 4/4 5/4 7/4 5/8 6/8 7/8 9/8 12/8 (blocks with a meter of "
            "their own keep it; a refusal says why)")),
     ("B", ("the block's own meter and tempo (quarter-note BPM): `6/8 90`, `7/8`, `90`, or "
           "`song` (the song's again); a block added after it goes on in them")),
