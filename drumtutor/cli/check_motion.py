@@ -35,6 +35,8 @@ def run(args) -> int:
     from drumtutor.core.kit.files import load_kit
     from drumtutor.core.motion import cached
     from drumtutor.core.motion.check import THRESHOLDS, check_performance, to_json
+    from drumtutor.core.motion.figure import default_figure
+    from drumtutor.core.motion.seat_advice import advise
     from drumtutor.core.song.files import load_song
 
     kit = load_kit(args.kit) if args.kit else None
@@ -50,6 +52,10 @@ def run(args) -> int:
     # Read back from the cache when this kit, song and tempo were played before.
     perf = cached.performance(kit, song, tempo, args.planner, figure=figure)
     checks, summary = check_performance(perf)
+    # Where the legs cannot be seated clear of the kit: what collides and what to change.
+    seat = advise(kit, figure or default_figure())
+    summary["seating"] = {"clear": seat.clear, "depth_mm": round(seat.depth * 1000, 1),
+                          "pair": seat.pair, "remedies": seat.remedies}
     failed = bool(summary["breaches"]) and args.strict
     if args.json:
         print(json.dumps(to_json(checks, summary), indent=1))
@@ -89,6 +95,8 @@ def run(args) -> int:
     if s["min_thigh_clearance_mm"] is not None:
         print(f"thigh clearance from the kit: {s['min_thigh_clearance_mm']:.1f} mm "
               f"({s['min_thigh_clearance_pair']}; negative: through it)")
+    if not seat.clear:
+        print(seat.line())
     if s.get("max_torso_yaw_deg") is not None:
         print(f"torso: turned up to {s['max_torso_yaw_deg']:.1f}°, leant up to "
               f"{s['max_torso_lean_deg']:.1f}° more than seated")

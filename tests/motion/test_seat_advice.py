@@ -2,6 +2,7 @@
 (a snare head at 0.65 m over a 55 cm throne set 12 cm nearer: the thighs in its shell)."""
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
@@ -71,3 +72,17 @@ def test_check_says_what_collides_and_what_to_change(tmp_path):
                         str(ROOT / "kits" / "default.toml")], cwd=ROOT, capture_output=True,
                        text=True, check=False)
     assert r.returncode == 0 and r.stderr == ""
+
+
+def test_check_motion_says_it_in_its_table_and_json(tmp_path):
+    kit = tmp_path / "low.toml"
+    save_kit(_low_snare_kit(), kit)
+    song = ROOT / "songs" / "rock-beat.toml"
+    base = [sys.executable, "-m", "drumtutor.cli", "check-motion", str(song), "--kit", str(kit)]
+    r = subprocess.run(base, cwd=ROOT, capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    assert "seated, the legs cannot clear the kit: " in r.stdout and "move the throne" in r.stdout
+    r = subprocess.run([*base, "--json"], cwd=ROOT, capture_output=True, text=True, check=False)
+    seating = json.loads(r.stdout)["summary"]["seating"]
+    assert not seating["clear"] and seating["depth_mm"] > 20
+    assert any(x.startswith("move the throne") for x in seating["remedies"])
