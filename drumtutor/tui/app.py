@@ -53,7 +53,7 @@ ZOOM_STEP = 1.15
 class Derived(Message):
     def __init__(self, what: str, revision: int, value) -> None:
         super().__init__()
-        self.what = what  # "sticking" | "performance" | "error"
+        self.what = what  # "sticking" | "performance" | "seating" | "error"
         self.revision = revision
         self.value = value
 
@@ -128,6 +128,7 @@ class DrumtutorApp(App):
         self.sticking_revision = -1
         self.performance = None
         self.performance_revision = -1
+        self.seating = None  # drumtutor.core.motion.seat_advice.SeatAdvice of the kit, once known
         self._notices = list(notices or [])
         # Textual's private hooks (drumtutor/tui/textual_hooks.py): keys in order, paced
         # and cropped screen updates; a Textual outside the tested range is used as it is.
@@ -199,7 +200,8 @@ class DrumtutorApp(App):
         self.deriver = Deriver(self._post("sticking"),
                                self._post("performance") if want_view else None,
                                self._post("error"), after=self._update_transport,
-                               figure=self.figure, worker=MotionWorker(self.figure))
+                               figure=self.figure, worker=MotionWorker(self.figure),
+                               on_seating=self._post("seating"))
         self._derive()
         if want_view:
             self.call_after_refresh(self._start_view)
@@ -493,6 +495,13 @@ class DrumtutorApp(App):
             return
         if message.what == "error":
             self.status(f"could not derive the sticking: {message.value}", error=True)
+            return
+        if message.what == "seating":
+            # Where the drummer's legs cannot clear this kit: what collides, what to change
+            # (once for each kit geometry; a kit that seats clear says nothing).
+            self.seating = message.value
+            if not message.value.clear:
+                self.status(message.value.line(), error=True)
             return
         if message.revision < max(self.sticking_revision, self.performance_revision):
             return  # an older result arriving late

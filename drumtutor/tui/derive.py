@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from drumtutor.core.kit.model import Kit
+from drumtutor.core.motion.plan import kit_geometry_key
 from drumtutor.core.song.model import Song
 
 
@@ -43,8 +44,13 @@ class Deriver:
                  on_performance: Callable[[int, Any], None] | None = None,
                  on_error: Callable[[int, BaseException], None] | None = None,
                  after: Callable[[Job], None] | None = None, debounce_s: float = 0.12,
-                 figure: Any | None = None, worker: Any | None = None) -> None:
+                 figure: Any | None = None, worker: Any | None = None,
+                 on_seating: Callable[[int, Any], None] | None = None) -> None:
         self.on_sticking = on_sticking
+        # ``on_seating(revision, advice)``: drumtutor.core.motion.seat_advice.SeatAdvice,
+        # once for each kit geometry (the throne or a part moved), after the performance.
+        self.on_seating = on_seating
+        self._seated_for: tuple | None = None
         self.figure = figure  # which humanoid plays (drumtutor.core.motion.figure); None: default
         self.worker = worker  # drumtutor.core.motion.worker.MotionWorker, or None: all done here
         self.on_performance = on_performance
@@ -119,13 +125,26 @@ class Deriver:
             with without_numba(), without_ik():
                 return build(kind, job.kit, job.song, self.figure)
         except (NeedsNumba, IKNotHere):
-            ask = self.worker.sticking if kind == "sticking" else self.worker.performance
+            ask = getattr(self.worker, kind)  # sticking, performance or seating
             try:
                 return ask(job.kit, job.song)
             except WorkerUnavailable:
                 if self._stopping():
                     raise
                 return build(kind, job.kit, job.song, self.figure)  # no child: here then
+
+    def _seating(self, job: Job):
+        """The seating's advice, from the worker's child where there is one: the seat
+        fitting and its collision model would bring numba into the app's process."""
+        from drumtutor.core.motion.worker import WorkerUnavailable, build
+
+        if self.worker is not None:
+            try:
+                return self.worker.seating(job.kit, job.song)
+            except WorkerUnavailable:
+                if self._stopping():
+                    raise
+        return build("seating", job.kit, job.song, self.figure)
 
     def _run(self) -> None:
         while (job := self._next()) is not None:
@@ -138,6 +157,11 @@ class Deriver:
                     # read back from the disk cache when played before
                     self.on_performance(job.revision,
                                         self._here_or_in_worker("performance", job))
+                if self.on_seating is not None and not self._superseded():
+                    key = kit_geometry_key(job.kit)
+                    if key != self._seated_for:
+                        self._seated_for = key
+                        self.on_seating(job.revision, self._seating(job))
             except Exception as exc:  # noqa: BLE001 - shown in the status line, thread lives on
                 if self.on_error is not None:
                     self.on_error(job.revision, exc)

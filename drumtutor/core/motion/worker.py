@@ -74,13 +74,19 @@ def write_frame(fd: int, data: bytes) -> None:
 
 def build(kind: str, kit, song, figure):
     """What a request of ``kind`` asks for, built in this process: "sticking" (the
-    reach-aware plan) or "performance" (read back from the disk cache when it is there)."""
+    reach-aware plan), "performance" (read back from the disk cache when it is there) or
+    "seating" (where the legs cannot clear the kit, what to change: seat_advice)."""
     from drumtutor.core.motion.plan import planned_strokes
 
     if kind == "sticking":
         return planned_strokes(kit, song, figure=figure)
     if kind == "performance":
         return cached.performance(kit, song, figure=figure)
+    if kind == "seating":
+        from drumtutor.core.motion.figure import default_figure
+        from drumtutor.core.motion.seat_advice import advise
+
+        return advise(kit, figure or default_figure())
     raise ValueError(f"unknown request {kind!r}")
 
 
@@ -136,6 +142,9 @@ class MotionWorker:
 
     def performance(self, kit, song):
         return self._ask("performance", kit, song)
+
+    def seating(self, kit, song):
+        return self._ask("seating", kit, song)
 
     def close(self) -> None:
         """Stop the child; a request in progress fails (``WorkerError``), later ones too."""
