@@ -111,7 +111,10 @@ def import_song(path: Path, kit_spec: str | None, out: Path, pitch_map: str = "a
 
         kit, lines = target_kit(kit_spec, out, force)
         try:
-            text = path.read_text(encoding="utf-8", errors="replace")[:1_000_000]
+            # at most a megabyte read (a groove is a URL of a few KB): a sparse 1 GiB file
+            # was read whole before it was cut
+            with open(path, "rb") as fh:
+                text = fh.read(1_000_000).decode("utf-8", errors="replace")
         except OSError as exc:
             raise DrumtutorError(f"cannot read: {exc.strerror}", path) from None
         try:

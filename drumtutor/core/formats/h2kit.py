@@ -29,7 +29,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from drumtutor.core.base import confine
+from drumtutor.core.base import confine, limits
 from drumtutor.core.formats.h2common import (
     H2Instrument,
     HydrogenError,
@@ -167,6 +167,11 @@ def levels_of(ins: H2Instrument, folder: Path, imp: KitImport) -> list[DynamicLe
             imp.lines.append(f"{ins.name}: sample {ly.filename!r} not found: layer left out")
             continue
         if src.suffix.lower() in (".aif", ".aiff", ".aifc"):
+            # by its size before it is read: a sparse 1 GiB .aif was read whole (1-2 GB)
+            if src.stat().st_size > limits.MAX_SOUND_BYTES:
+                imp.lines.append(f"{ins.name}: sample {ly.filename!r} is larger than "
+                                 f"{limits.MAX_SOUND_BYTES // limits.MiB} MiB: layer left out")
+                continue
             src = _converted(src, imp)
             if src is None:
                 imp.lines.append(f"{ins.name}: sample {ly.filename!r} is an AIFF we cannot "
