@@ -15,6 +15,9 @@ H2_TICKS_PER_QUARTER = 48  # Hydrogen's note positions: 192 to a 4/4 bar
 MAX_XML_BYTES = 64 * 1024 * 1024
 
 
+MAX_H2_INSTRUMENTS = 256  # Hydrogen's own kits: 16 to 48
+
+
 class HydrogenError(DrumtutorError):
     """A Hydrogen file that cannot be read."""
 
@@ -98,7 +101,11 @@ def instruments(root, file: str | Path | None = None) -> list[H2Instrument]:
     or a lone ``filename`` (old kits)."""
     out = []
     lst = root.find("instrumentList")
-    for el in (lst.findall("instrument") if lst is not None else []):
+    found = lst.findall("instrument") if lst is not None else []
+    # Real kits have a few dozen; 20,000 took 106 s to map before this.
+    if len(found) > MAX_H2_INSTRUMENTS:
+        raise HydrogenError(f"{len(found)} instruments (at most {MAX_H2_INSTRUMENTS})", file)
+    for el in found:
         where = f"instrument {text(el, 'id')}"
         ins = H2Instrument(text(el, "id"), text(el, "name") or f"instrument {text(el, 'id')}",
                            number(el, "volume", 1.0, file, where),

@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections import Counter
 from pathlib import Path
 
+from drumtutor.core.base.limits import MAX_BLOCKS, MAX_NOTES
 from drumtutor.core.formats.builder import Issue, Placing, Report, TooLong, build_song
 from drumtutor.core.formats.drummap import KitMap, Sound
 from drumtutor.core.formats.h2common import (
@@ -128,6 +129,15 @@ def read(path: str | Path, kit=None):
                for g in (seq.findall("group") if seq is not None else [])]
     if not columns:
         raise HydrogenError("the song has no pattern sequence", path)
+    # Counted before anything is built: 1,000 notes in a pattern played 20,000 times took
+    # 1.9 GB; a song holds MAX_BLOCKS bars and MAX_NOTES notes.
+    if len(columns) > MAX_BLOCKS:
+        raise HydrogenError(f"the pattern sequence has {len(columns)} columns (a song holds "
+                            f"at most {MAX_BLOCKS} blocks)", path)
+    played = sum(len(patterns[c][1]) for col in columns for c in col if c in patterns)
+    if played > MAX_NOTES:
+        raise HydrogenError(f"the pattern sequence plays {played} notes (a song holds at most "
+                            f"{MAX_NOTES})", path)
     placings: list[Placing] = []
     meters: list[tuple[int, Meter]] = []
     h2_at = 0  # Hydrogen ticks from the song's start
