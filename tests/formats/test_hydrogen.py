@@ -267,7 +267,7 @@ def test_the_kit_beside_the_song_is_never_replaced_unasked(tmp_path):
 
 @pytest.mark.parametrize("pattern,bars,message", [
     ("nope", 1, "names no pattern the song has"),
-    ("A", 20001, "too long"),
+    ("A", 20001, "20001 columns"),
 ], ids=["unknown-pattern", "20001-bars"])
 def test_a_song_whose_sequence_is_unusable_is_one_line(tmp_path, pattern, bars, message):
     """Found by fuzzing: a sequence of unknown patterns (IndexError) or of 20,001 bars (a
