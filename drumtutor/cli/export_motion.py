@@ -12,6 +12,7 @@ from pathlib import Path
 from drumtutor.cli import outputs
 from drumtutor.core.base.atomic import write_error
 from drumtutor.core.base.errors import DrumtutorError
+from drumtutor.core.base.limits import MAX_EXPORT_FRAMES
 
 
 def register(subparsers) -> None:
@@ -59,8 +60,12 @@ def run(args: argparse.Namespace) -> int:
     kit = load_kit(args.kit) if args.kit else None
     song, kit = load_song(args.song, kit)
     tempo = args.tempo or song.tempo
-    perf = cached.performance(kit, song, tempo, args.planner, figure=figure)
     seconds = args.seconds if args.seconds is not None else length_seconds(song, tempo)
+    if seconds * args.fps > MAX_EXPORT_FRAMES:  # before the performance is built
+        raise DrumtutorError(f"{seconds:g} s at {args.fps:g} fps is {seconds * args.fps:.0f} "
+                             f"frames (at most {MAX_EXPORT_FRAMES}; fewer --seconds or a "
+                             "lower --fps)")
+    perf = cached.performance(kit, song, tempo, args.planner, figure=figure)
     frames = sample(perf, args.fps, seconds)
     if kind == ".bvh":
         text = bvh_text(perf, frames, args.fps)

@@ -10,6 +10,7 @@ from pathlib import Path
 from drumtutor.cli import outputs
 from drumtutor.core.base.atomic import write_bytes_atomic, write_error
 from drumtutor.core.base.errors import DrumtutorError
+from drumtutor.core.base.limits import MAX_RENDER_SAMPLES
 
 
 def register(subparsers) -> None:
@@ -54,6 +55,12 @@ def run(args: argparse.Namespace) -> int:
         raise DrumtutorError(f"--at {args.at}: time must be >= 0")
     outputs.check(args)
     width, height = parse_size(args.size)
+    samples = max(1, args.msaa) * width * height
+    if samples > MAX_RENDER_SAMPLES:
+        raise DrumtutorError(f"--size {width}x{height} with --msaa {args.msaa}: "
+                             f"{samples / 1e6:.0f} million samples (at most "
+                             f"{MAX_RENDER_SAMPLES / 1e6:.0f} million; a smaller size or "
+                             "fewer samples)")
     orbit = _orbit(args.orbit)
     if args.zoom <= 0:
         raise DrumtutorError(f"--zoom {args.zoom}: must be positive")

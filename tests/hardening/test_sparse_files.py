@@ -50,3 +50,19 @@ def test_a_sparse_groove_file_is_read_a_megabyte_at_most(tmp_path):
     peak = float(r.stdout.split("PEAK")[1])
     assert peak < 400  # MiB: the interpreter and its imports, not the gigabyte
     assert not out.exists()
+
+
+def test_a_huge_snapshot_or_motion_export_is_refused_before_the_work(tmp_path):
+    """snapshot --size 7680x4320 --msaa 16 took 1.6 GB, export-motion --fps 240 --seconds
+    600 1.4 GB: each is refused in one line, nothing written."""
+    song = ROOT / "songs" / "rock-beat.toml"
+    for args, words in (
+            (["snapshot", str(song), "-o", str(tmp_path / "a.png"), "--size", "7680x4320",
+              "--msaa", "16"], "million samples"),
+            (["export-motion", str(song), "-o", str(tmp_path / "m.json"), "--fps", "240",
+              "--seconds", "600"], "144000 frames")):
+        r = subprocess.run([sys.executable, "-m", "drumtutor.cli", *args], cwd=ROOT,
+                           capture_output=True, text=True, check=False, timeout=300)
+        assert r.returncode == 1, r.stdout + r.stderr
+        assert r.stderr.count("\n") == 1 and words in r.stderr, r.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -48,6 +48,10 @@ MAX_WAV_SECONDS = 1800.0          # render-audio, streamed to a WAV file (~300 M
 MAX_VIDEO_SECONDS = 600.0         # render-video
 MAX_GIF_PIXELS = 256 * MiB        # a GIF's frames are held in memory, a byte a pixel
 MAX_SNAPSHOT_AT = 24 * 3600.0     # snapshot --at
+# An image's pixels times its multisamples (the GPU's or llvmpipe's framebuffers hold them
+# all): 4K at 4x. 7680x4320 at 16x took 1.6 GB.
+MAX_RENDER_SAMPLES = 3840 * 2160 * 4
+MAX_EXPORT_FRAMES = 36_000        # export-motion: 10 minutes at 60 fps (240 x 600 s: 1.4 GB)
 
 
 class LimitError(DrumtutorError):
