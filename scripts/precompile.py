@@ -53,6 +53,8 @@ def build_ahead_of_time() -> int:
     one numba's kernels are used."""
     from drumtutor.core.compiled import aot
 
+    if aot.disabled():  # DRUMTUTOR_AOT=off: numba's kernels only, nothing built
+        return 0
     if aot.kernel("mix_block") is not None:
         return 0  # the module of these sources is there
 

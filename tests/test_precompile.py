@@ -13,7 +13,10 @@ from tests.conftest import ROOT
 
 @pytest.mark.slow
 def test_precompile_fills_numbas_cache_and_a_second_run_finds_it(tmp_path):
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    # Without the module compiled ahead of time (as on a machine without a C compiler),
+    # where every kernel the app and the drummer run is numba's: with it only the audio
+    # engine that precompile asks for by name goes through numba.
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba"), "DRUMTUTOR_AOT": "off"}
     seen = []
     for _ in range(2):
         r = subprocess.run([sys.executable, str(ROOT / "scripts" / "precompile.py")], env=env,

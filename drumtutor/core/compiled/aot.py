@@ -29,6 +29,7 @@ import hashlib
 import importlib
 import importlib.machinery
 import importlib.util
+import os
 import shutil
 import sys
 import tempfile
@@ -164,6 +165,12 @@ def load(path: Path) -> dict:
     return {k: Checked(k, getattr(mod, k)) for k in KERNELS}
 
 
+def disabled() -> bool:
+    """``DRUMTUTOR_AOT=off``: the module is not used (numba's kernels are, as on a machine
+    without a C compiler): how ``scripts/precompile.py`` is tested to fill numba's cache."""
+    return os.environ.get("DRUMTUTOR_AOT", "").lower() == "off"
+
+
 def kernel(name: str):
     """The compiled kernel ``name`` (a key of ``KERNELS``, a ``Checked``), or None when
     the module was not built for this source."""
@@ -173,7 +180,7 @@ def kernel(name: str):
     with _lock:
         if name not in _loaded:
             found: dict = {}
-            for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            for suffix in (() if disabled() else importlib.machinery.EXTENSION_SUFFIXES):
                 path = HERE / (module_name() + suffix)
                 if path.is_file():
                     try:
