@@ -33,22 +33,32 @@ def test_a_sparse_aiff_sample_is_left_out_by_its_size(tmp_path):
     assert grew_mib < 200
 
 
-def test_a_sparse_groove_file_is_read_a_megabyte_at_most(tmp_path):
-    groove = tmp_path / "big.txt"
-    _sparse(groove)
-    out = tmp_path / "out.toml"
+def _import_peak(src, out) -> tuple[subprocess.CompletedProcess, float]:
+    """``drumtutor import SRC -o OUT`` in a fresh process: its result and peak RSS (MiB)."""
     code = ("import resource, sys\n"
             "from drumtutor.cli import main\n"
-            f"rc = main(['import', {str(groove)!r}, '-o', {str(out)!r}])\n"
+            f"rc = main(['import', {str(src)!r}, '-o', {str(out)!r}])\n"
             "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024\n"
             "print('PEAK', peak)\n"
             "sys.exit(rc)\n")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
-                       check=False, timeout=120)
-    assert r.returncode == 1, r.stdout + r.stderr
+                       check=False, timeout=300)
+    return r, float(r.stdout.split("PEAK")[1])
+
+
+def test_a_sparse_groove_file_is_read_a_megabyte_at_most(tmp_path):
+    """Against the same import of a small file (what the interpreter, numba and the
+    imports take varies from machine to machine): the gigabyte adds next to nothing."""
+    small = tmp_path / "small.txt"
+    small.write_text("not a groove\n")
+    groove = tmp_path / "big.txt"
+    _sparse(groove)
+    out = tmp_path / "out.toml"
+    r0, base = _import_peak(small, out)
+    r, peak = _import_peak(groove, out)
+    assert r0.returncode == 1 and r.returncode == 1, r.stdout + r.stderr
     assert r.stderr.count("\n") == 1 and "big.txt" in r.stderr
-    peak = float(r.stdout.split("PEAK")[1])
-    assert peak < 400  # MiB: the interpreter and its imports, not the gigabyte
+    assert peak - base < 100, (base, peak)  # MiB; reading it whole took 1-2 GB
     assert not out.exists()
 
 
