@@ -115,18 +115,8 @@ class DrummerRig:
 
         figure = figure or default_figure()
         humanoid, skel = figure.humanoid, figure.skel
-        throne_height, throne_position = figure.throne(kit)
         feet = _pedal_points(kit)
-        # The feet rest on the pedal boards in their *up* position; a stroke presses the
-        # board down to the pedal's hitpoint (heel-down technique).
-        up = {f: None if p is None else p + np.array([0.0, PEDAL_TRAVEL, 0.0])
-              for f, p in feet.items()}
-        # Seated on the throne, the legs clear of the kit where a drummer manages it
-        # (drumtutor.core.motion.seating: further back on the seat, the feet turned on the pedals).
-        # A fitted figure's throne is already placed for its legs (Figure.throne); its
-        # hips stay where that puts them (moved, the tall test figure's hand fell 4 mm
-        # short of the hi-hat's edge).
-        sp = fit_seat(skel, kit, throne_height, up, throne_position, move=figure.is_default)
+        sp = seated_pose(kit, figure, feet)
         pose = sp.angles.copy()
         # Drummers sit leaning slightly forward: it brings the shoulders over the kit.
         for name, lean in LEAN.items():
@@ -430,6 +420,22 @@ def pedal_parts(kit: Kit) -> dict[str, object]:
         owner = kit.parent_of(ref.part) if ref.hitpoint.anchor == "parent" else ref.part
         out[foot] = owner or ref.part
     return out
+
+
+def seated_pose(kit: Kit, figure, feet: dict | None = None):
+    """``figure`` seated at ``kit`` (drumtutor.core.motion.seating.SeatedPose); ``feet``:
+    the pedal points (default: the kit's). The feet rest on the pedal boards in their *up*
+    position; a stroke presses the board down to the pedal's hitpoint (heel-down). The
+    legs clear of the kit where a drummer manages it (further back on the seat, the feet
+    turned on the pedals); a fitted figure's throne is already placed for its legs
+    (Figure.throne), so its hips stay where that puts them (moved, the tall test figure's
+    hand fell 4 mm short of the hi-hat's edge)."""
+    throne_height, throne_position = figure.throne(kit)
+    feet = _pedal_points(kit) if feet is None else feet
+    up = {f: None if p is None else p + np.array([0.0, PEDAL_TRAVEL, 0.0])
+          for f, p in feet.items()}
+    return fit_seat(figure.skel, kit, throne_height, up, throne_position,
+                    move=figure.is_default)
 
 
 def _pedal_points(kit: Kit) -> dict[str, np.ndarray | None]:

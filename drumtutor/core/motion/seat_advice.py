@@ -17,12 +17,10 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from drumtutor.core.kit import ops
 from drumtutor.core.kit.model import Kit
-from drumtutor.core.motion.rig import PEDAL_TRAVEL, _pedal_points
-from drumtutor.core.motion.seating import LegJudge, fit_seat, leg_obstacles
+from drumtutor.core.motion.rig import seated_pose
+from drumtutor.core.motion.seating import LegJudge, leg_obstacles
 
 TOLERANCE = 0.005  # m: the collision depth the motion checks allow (check-motion's 5 mm)
 STEP = 0.01  # m: remedies in whole centimetres, as a drummer sets a throne
@@ -82,15 +80,11 @@ def _cm(m: float) -> str:
 def _legs_depth(kit: Kit, figure) -> tuple[float, str]:
     """The deepest collision (m, positive inside) of the legs with ``kit`` in the pose
     ``fit_seat`` chooses, and its pair's name."""
-    skel = figure.skel
-    throne_height, throne_position = figure.throne(kit)
-    up = {f: None if p is None else p + np.array([0.0, PEDAL_TRAVEL, 0.0])
-          for f, p in _pedal_points(kit).items()}
-    sp = fit_seat(skel, kit, throne_height, up, throne_position, move=figure.is_default)
+    sp = seated_pose(kit, figure)  # as the drummer's rig sits
     shapes = leg_obstacles(kit)
     if not shapes:
         return 0.0, ""
-    return LegJudge(skel, shapes).deepest(sp)
+    return LegJudge(figure.skel, shapes).deepest(sp)
 
 
 def _smallest(changed, limit: float, figure) -> float | None:
