@@ -501,7 +501,7 @@ class DrumtutorApp(App):
             # (once for each kit geometry; a kit that seats clear says nothing).
             self.seating = message.value
             if not message.value.clear:
-                self.status(message.value.line(), error=True)
+                self.status(message.value.status(), error=True)
             return
         if message.revision < max(self.sticking_revision, self.performance_revision):
             return  # an older result arriving late

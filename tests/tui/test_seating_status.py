@@ -18,8 +18,10 @@ async def test_the_status_line_names_the_collision_and_the_remedy():
     async with app.run_test(size=(160, 40)) as pilot:
         await wait_until(pilot, lambda: app.seating is not None, timeout=240.0)
         assert not app.seating.clear
-        assert app.message.startswith("seated, the legs cannot clear the kit: ")
-        assert "snare/shell" in app.message and "move the throne" in app.message
+        # short enough for an 80-column status line, the remedy included
+        assert app.message.startswith("seat: ") and len(app.message) <= 78
+        assert "snare/shell" in app.message and "throne" in app.message
+        assert app.message.endswith(" up")  # the snare raised: the last remedy
 
 
 async def test_a_kit_that_seats_clear_says_nothing_of_it(rock):

@@ -35,13 +35,15 @@ class SeatAdvice:
     depth: float  # m: the legs' deepest collision with the kit, seated as well as possible
     pair: str  # e.g. "r_thigh ~ snare/shell"
     remedies: list[str] = field(default_factory=list)
+    # the same remedies in the status line's few words ("throne 10 cm back")
+    short: list[str] = field(default_factory=list)
 
     @property
     def clear(self) -> bool:
         return self.depth <= TOLERANCE
 
     def line(self) -> str:
-        """One line for ``check`` and the app's status."""
+        """One line for ``check`` and ``check-motion``."""
         if self.clear:
             return "seated: the legs are clear of the kit"
         what = (f"seated, the legs cannot clear the kit: {self.pair} {self.depth * 1000:.0f} mm "
@@ -49,6 +51,16 @@ class SeatAdvice:
         if not self.remedies:
             return what + "; no throne or part move up to 30 cm clears it"
         return what + "; " + ", or ".join(self.remedies)
+
+    def status(self) -> str:
+        """The app's status line: within 80 columns, so the remedy is not cut off (the
+        whole ``line`` lost it at 80x24)."""
+        if self.clear:
+            return self.line()
+        leg, _, shape = self.pair.partition(" ~ ")
+        what = f"seat: {leg} {self.depth * 1000:.0f} mm in {shape}"
+        return what + ("; " + ", or ".join(self.short) if self.short else
+                       "; no throne or part move up to 30 cm clears it")
 
 
 def advise(kit: Kit, figure) -> SeatAdvice:
@@ -61,15 +73,18 @@ def advise(kit: Kit, figure) -> SeatAdvice:
     back = _smallest(lambda d: _throne_moved(kit, dz=-d), MAX_BACK, figure)
     if back is not None:
         advice.remedies.append(f"move the throne {_cm(back)} back")
+        advice.short.append(f"throne {_cm(back)} back")
     lower_max = min(MAX_LOWER, kit.throne_height - MIN_THRONE)
     lower = _smallest(lambda d: _throne_moved(kit, dy=-d), lower_max, figure)
     if lower is not None:
         advice.remedies.append(f"lower the throne {_cm(lower)}")
+        advice.short.append(f"throne {_cm(lower)} lower")
     top = _top_part(kit, part)
     if top is not None:
         raise_ = _smallest(lambda d: _part_raised(kit, top, d), MAX_RAISE, figure)
         if raise_ is not None:
             advice.remedies.append(f"raise the {part} {_cm(raise_)}")
+            advice.short.append(f"{part} {_cm(raise_)} up")
     return advice
 
 
